@@ -1,0 +1,20 @@
+# Torch-free core: env interface, env registry, string helpers. Physics code links only this.
+add_library(acerac_env_core core/env_registry.cpp core/strings.cpp)
+add_library(acerac::env_core ALIAS acerac_env_core)
+target_include_directories(acerac_env_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_compile_features(acerac_env_core PUBLIC cxx_std_17)
+acerac_set_warnings(acerac_env_core)
+
+# The framework core with LibTorch: VecEnv, Agent interface and registry, replay, trainer.
+add_library(acerac_core
+    core/agent.cpp
+    core/replay.cpp
+    core/run_files.cpp
+    core/thread_pool.cpp
+    core/trainer.cpp
+    core/vec_env.cpp)
+add_library(acerac::core ALIAS acerac_core)
+target_link_libraries(acerac_core PUBLIC acerac::env_core acerac::torch spdlog::spdlog Threads::Threads)
+# LibTorch headers dominate compile time; one precompiled header shared by every torch target.
+target_precompile_headers(acerac_core PRIVATE core/torch_pch.h)
+acerac_set_warnings(acerac_core)

@@ -1,0 +1,94 @@
+#include "acerac/core/replay.h"
+
+#include <torch/torch.h>
+
+#include <stdexcept>
+
+namespace acerac {
+
+ReplayStorage::ReplayStorage(int64_t capacity, int num_envs, std::vector<ReplayField> fields)
+    : capacity_(capacity), num_envs_(num_envs), specs_(std::move(fields)) {
+    if (capacity_ < 1) throw std::invalid_argument("replay capacity must be >= 1");
+    if (num_envs_ < 1) throw std::invalid_argument("replay num_envs must be >= 1");
+    for (const auto& f : specs_) {
+        std::vector<int64_t> shape = {capacity_, num_envs_};
+        shape.insert(shape.end(), f.shape.begin(), f.shape.end());
+        data_.push_back(torch::zeros(shape, torch::TensorOptions().dtype(f.dtype)));
+    }
+}
+
+int ReplayStorage::field_index(const std::string& name) const {
+    for (size_t i = 0; i < specs_.size(); ++i)
+        if (specs_[i].name == name) return static_cast<int>(i);
+    return -1;
+}
+
+bool ReplayStorage::has_field(const std::string& name) const { return field_index(name) >= 0; }
+
+const torch::Tensor& ReplayStorage::field(const std::string& name) const {
+    int i = field_index(name);
+    if (i < 0) throw std::invalid_argument("replay has no field '" + name + "'");
+    return data_[i];
+}
+
+void ReplayStorage::add(const std::vector<std::pair<std::string, torch::Tensor>>& row) {
+    if (row.size() != specs_.size()) {
+        throw std::invalid_argument("replay add: expected " + std::to_string(specs_.size()) +
+                                    " fields, got " + std::to_string(row.size()));
+    }
+    for (const auto& [name, value] : row) {
+        int i = field_index(name);
+        if (i < 0) throw std::invalid_argument("replay has no field '" + name + "'");
+        data_[i][cursor_].copy_(value);
+    }
+    cursor_ = (cursor_ + 1) % capacity_;
+    size_ = std::min(size_ + 1, capacity_);
+    ++total_;
+}
+
+void ReplayStorage::save(torch::serialize::OutputArchive& archive,
+                         const std::string& prefix) const {
+    for (size_t i = 0; i < specs_.size(); ++i) {
+        // Only the filled rows: a young buffer checkpoints small.
+        archive.write(prefix + specs_[i].name, data_[i].narrow(0, 0, size_).contiguous());
+    }
+    archive.write(prefix + "counters", torch::tensor({capacity_, static_cast<int64_t>(num_envs_),
+                                                      size_, cursor_, total_}));
+}
+
+void ReplayStorage::load(torch::serialize::InputArchive& archive, const std::string& prefix) {
+    torch::Tensor counters;
+    archive.read(prefix + "counters", counters);
+    auto c = counters.accessor<int64_t, 1>();
+    if (c[0] != capacity_ || c[1] != num_envs_) {
+        throw std::runtime_error("replay checkpoint has capacity " + std::to_string(c[0]) + " x " +
+                                 std::to_string(c[1]) + " envs, this run " +
+                                 std::to_string(capacity_) + " x " + std::to_string(num_envs_));
+    }
+    size_ = c[2];
+    cursor_ = c[3];
+    total_ = c[4];
+    for (size_t i = 0; i < specs_.size(); ++i) {
+        torch::Tensor t;
+        archive.read(prefix + specs_[i].name, t);
+        data_[i].narrow(0, 0, size_).copy_(t);
+    }
+}
+
+UniformSampler::UniformSampler(uint64_t seed)
+    : generator_(at::detail::createCPUGenerator(seed)) {}
+
+ReplayIndex UniformSampler::sample(const ReplayStorage& storage, int64_t batch_size) {
+    if (storage.size() == 0) throw std::logic_error("sampling from an empty replay");
+    auto flat = torch::randint(storage.transitions(), {batch_size}, generator_,
+                               torch::TensorOptions().dtype(torch::kInt64));
+    return {torch::div(flat, storage.num_envs(), "floor"), torch::remainder(flat, storage.num_envs())};
+}
+
+torch::Tensor UniformSampler::gather(const ReplayStorage& storage, const std::string& name,
+                                     const ReplayIndex& index) {
+    const torch::Tensor& f = storage.field(name);
+    return f.index({index.row, index.env});
+}
+
+}  // namespace acerac

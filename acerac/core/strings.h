@@ -1,0 +1,20 @@
+// Small string helpers shared by the CLI, config files and CSV writers.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace acerac {
+
+std::string join(const std::vector<std::string>& parts, const std::string& sep);
+std::vector<std::string> split(const std::string& text, char sep);
+std::string trim(const std::string& text);
+// "actor_lr" → "actor-lr"
+std::string kebab(const std::string& snake);
+// Strict parse of a whole string; throws std::invalid_argument naming `what` and the text.
+double parse_double(const std::string& text, const std::string& what);
+long long parse_int(const std::string& text, const std::string& what);
+// Shortest text that reads back as the same double.
+std::string format_double(double value);
+
+}  // namespace acerac

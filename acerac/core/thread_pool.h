@@ -1,0 +1,43 @@
+// A fixed pool of worker threads that runs index ranges in parallel and waits for all of them.
+#pragma once
+
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace acerac {
+
+class ThreadPool {
+public:
+    // num_threads <= 1 runs everything on the calling thread.
+    explicit ThreadPool(int num_threads);
+    ~ThreadPool();
+    ThreadPool(const ThreadPool&) = delete;
+    ThreadPool& operator=(const ThreadPool&) = delete;
+
+    int num_threads() const { return num_threads_; }
+
+    // Calls fn(i) for i in [0, n); items are split into contiguous blocks, one per thread, the
+    // calling thread taking the first block. Returns when all calls have returned; rethrows the
+    // first exception thrown by fn.
+    void parallel_for(int n, const std::function<void(int)>& fn);
+
+private:
+    void worker_loop(int worker);
+
+    int num_threads_;
+    std::vector<std::thread> workers_;
+    std::mutex mutex_;
+    std::condition_variable start_cv_;
+    std::condition_variable done_cv_;
+    const std::function<void(int)>* job_ = nullptr;
+    int job_size_ = 0;
+    long generation_ = 0;
+    int pending_ = 0;
+    bool stopping_ = false;
+    std::exception_ptr error_;
+};
+
+}  // namespace acerac

@@ -1,0 +1,126 @@
+#include "acerac/core/vec_env.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "acerac/core/env_registry.h"
+
+namespace acerac {
+
+VecEnv::VecEnv(std::vector<std::unique_ptr<Env>> envs, int num_threads)
+    : envs_(std::move(envs)), pool_(num_threads) {
+    if (envs_.empty()) throw std::invalid_argument("VecEnv needs at least one env");
+    const EnvSpec& s = spec();
+    for (const auto& e : envs_) {
+        if (e->spec().obs_dim != s.obs_dim || e->spec().act_dim != s.act_dim) {
+            throw std::invalid_argument("VecEnv: envs have different specs");
+        }
+    }
+    for (int j = 0; j < s.act_dim; ++j) {
+        const double lo = s.action_low[j], hi = s.action_high[j];
+        if (!std::isfinite(lo) || !std::isfinite(hi) || hi <= lo) {
+            throw std::invalid_argument("VecEnv: env " + s.name + " has an unbounded action space");
+        }
+        scale_.push_back(0.5 * (hi - lo));
+        offset_.push_back(0.5 * (hi + lo));
+    }
+    const long n = num_envs();
+    auto f32 = torch::kFloat32;
+    obs_ = torch::zeros({n, s.obs_dim}, f32);
+    episode_start_ = torch::ones({n}, torch::kBool);
+    batch_.obs = torch::zeros({n, s.obs_dim}, f32);
+    batch_.action = torch::zeros({n, s.act_dim}, f32);
+    batch_.reward = torch::zeros({n}, f32);
+    batch_.next_obs = torch::zeros({n, s.obs_dim}, f32);
+    batch_.terminated = torch::zeros({n}, torch::kBool);
+    batch_.truncated = torch::zeros({n}, torch::kBool);
+    batch_.episode_start = torch::zeros({n}, torch::kBool);
+    batch_.reward_terms =
+        torch::zeros({n, static_cast<long>(s.reward_terms.size())}, torch::kFloat64);
+    batch_.episode_return = torch::zeros({n}, torch::kFloat64);
+    batch_.episode_length = torch::zeros({n}, torch::kInt64);
+    running_return_.assign(n, 0.0);
+    running_length_.assign(n, 0);
+    env_actions_.assign(n, std::vector<double>(s.act_dim));
+}
+
+void VecEnv::reset(uint64_t seed) {
+    float* obs = obs_.data_ptr<float>();
+    const int d = spec().obs_dim;
+    pool_.parallel_for(num_envs(), [&](int i) {
+        envs_[i]->reset(seed + static_cast<uint64_t>(i), obs + static_cast<long>(i) * d);
+        running_return_[i] = 0.0;
+        running_length_[i] = 0;
+    });
+    episode_start_.fill_(true);
+}
+
+const StepBatch& VecEnv::step(const torch::Tensor& actions) {
+    const EnvSpec& s = spec();
+    const long n = num_envs();
+    if (actions.dim() != 2 || actions.size(0) != n || actions.size(1) != s.act_dim) {
+        throw std::invalid_argument("VecEnv::step: actions must be [" + std::to_string(n) + ", " +
+                                    std::to_string(s.act_dim) + "]");
+    }
+    batch_.action.copy_(actions);
+    batch_.obs.copy_(obs_);
+    batch_.episode_start.copy_(episode_start_);
+    const float* act = batch_.action.data_ptr<float>();
+    for (long k = 0; k < n * s.act_dim; ++k) {
+        if (!std::isfinite(act[k])) {
+            throw std::invalid_argument("VecEnv::step: non-finite action " +
+                                        std::to_string(act[k]) + " for env " +
+                                        std::to_string(k / s.act_dim));
+        }
+    }
+    float* obs = obs_.data_ptr<float>();
+    float* next_obs = batch_.next_obs.data_ptr<float>();
+    float* reward = batch_.reward.data_ptr<float>();
+    bool* terminated = batch_.terminated.data_ptr<bool>();
+    bool* truncated = batch_.truncated.data_ptr<bool>();
+    bool* start = episode_start_.data_ptr<bool>();
+    double* terms = batch_.reward_terms.data_ptr<double>();
+    double* ep_return = batch_.episode_return.data_ptr<double>();
+    int64_t* ep_length = batch_.episode_length.data_ptr<int64_t>();
+    const int od = s.obs_dim, ad = s.act_dim;
+    const long nt = static_cast<long>(s.reward_terms.size());
+
+    pool_.parallel_for(static_cast<int>(n), [&](int i) {
+        std::vector<double>& a = env_actions_[i];
+        for (int j = 0; j < ad; ++j) a[j] = to_env_action(j, act[i * ad + j]);
+        float* nobs = next_obs + static_cast<long>(i) * od;
+        StepOutcome out = envs_[i]->step(a.data(), nobs, nt ? terms + i * nt : nullptr);
+        reward[i] = static_cast<float>(out.reward);
+        terminated[i] = out.terminated;
+        truncated[i] = out.truncated;
+        running_return_[i] += out.reward;
+        running_length_[i] += 1;
+        float* cur = obs + static_cast<long>(i) * od;
+        if (out.terminated || out.truncated) {
+            ep_return[i] = running_return_[i];
+            ep_length[i] = running_length_[i];
+            running_return_[i] = 0.0;
+            running_length_[i] = 0;
+            envs_[i]->reset(std::nullopt, cur);  // continue env i's own generator
+            start[i] = true;
+        } else {
+            ep_return[i] = 0.0;
+            ep_length[i] = 0;
+            std::copy(nobs, nobs + od, cur);
+            start[i] = false;
+        }
+    });
+    return batch_;
+}
+
+std::unique_ptr<VecEnv> make_vec_env(const std::string& env_name, const EnvOptions& options,
+                                     int num_envs, int num_threads) {
+    if (num_envs < 1) throw std::invalid_argument("num_envs must be >= 1");
+    std::vector<std::unique_ptr<Env>> envs;
+    for (int i = 0; i < num_envs; ++i) envs.push_back(env_registry().make(env_name, options));
+    return std::make_unique<VecEnv>(std::move(envs), num_threads);
+}
+
+}  // namespace acerac

@@ -1,0 +1,30 @@
+// Uniform random actions in the (normalised) action box: runs the whole loop before any learner.
+#pragma once
+
+#include "acerac/core/agent.h"
+
+namespace acerac::baselines {
+
+struct RandomOptions {
+    template <typename F>
+    void for_each_field(F&&) {}
+    void validate() const {}
+};
+
+class RandomAgent : public Agent {
+public:
+    RandomAgent(const AgentContext& context, const RandomOptions& options);
+    torch::Tensor act(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                      ActMode mode) override;
+    void observe(const StepBatch&) override {}
+    bool ready_to_update() const override { return false; }
+    Metrics update() override { return {}; }
+    void save(torch::serialize::OutputArchive& archive) const override;
+    void load(torch::serialize::InputArchive& archive) override;
+
+private:
+    int act_dim_;
+    torch::Generator generator_;
+};
+
+}  // namespace acerac::baselines

@@ -1,0 +1,11 @@
+# acerac_set_warnings(target): the warning set our own code must be clean under.
+function(acerac_set_warnings target)
+    target_compile_options(${target} PRIVATE -Wall -Wextra)
+    if(ACERAC_WERROR)
+        target_compile_options(${target} PRIVATE -Werror)
+    endif()
+    if(ACERAC_SANITIZE)
+        target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+        target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    endif()
+endfunction()

@@ -1,0 +1,140 @@
+// acerac train: build env and agent from flags/config, run the training loop, write the run folder.
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+
+#include "acerac/core/agent.h"
+#include "acerac/core/env_registry.h"
+#include "acerac/core/run_files.h"
+#include "acerac/core/strings.h"
+#include "acerac/core/trainer.h"
+#include "experiments/cli/commands.h"
+
+namespace fs = std::filesystem;
+
+namespace acerac::cli {
+
+namespace {
+
+// Binds every field of an options struct to a --kebab-case flag in one option group.
+class CliBinder : public OptionVisitor {
+public:
+    CliBinder(CLI::App* app, std::string group) : app_(app), group_(std::move(group)) {}
+    void field(const std::string& n, double& v, const std::string& h) override { bind(n, v, h); }
+    void field(const std::string& n, int64_t& v, const std::string& h) override { bind(n, v, h); }
+    void field(const std::string& n, bool& v, const std::string& h) override { bind(n, v, h); }
+    void field(const std::string& n, std::string& v, const std::string& h) override {
+        bind(n, v, h);
+    }
+    void field(const std::string& n, std::vector<int64_t>& v, const std::string& h) override {
+        app_->add_option("--" + kebab(n), v, h)->delimiter(',')->capture_default_str()->group(
+            group_);
+    }
+
+private:
+    template <typename T>
+    void bind(const std::string& name, T& value, const std::string& help) {
+        app_->add_option("--" + kebab(name), value, help)->capture_default_str()->group(group_);
+    }
+    CLI::App* app_;
+    std::string group_;
+};
+
+struct TrainArgs {
+    std::string algo;
+    std::string env;
+    std::string run_dir;
+    TrainOptions options;
+    std::unique_ptr<AgentFactory> factory;
+};
+
+std::string timestamp() {
+    std::time_t t = std::time(nullptr);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&t));
+    return buf;
+}
+
+void run_train(TrainArgs& args, CLI::App* cmd) {
+    const EnvEntry& env_entry = env_registry().get(args.env);  // throws for unknown names
+    if (!args.factory) agent_registry().get(args.algo);       // throws: unknown algorithm
+    args.options.validate();
+    args.factory->validate();
+
+    EnvOptions env_options;
+    env_options.time_scale = static_cast<int>(args.options.time_scale());
+    auto probe = env_entry.make(env_options);  // checks the env options before any file exists
+    AgentContext context{probe->spec(), static_cast<int>(args.options.num_envs()),
+                         static_cast<uint64_t>(args.options.seed())};
+    torch::manual_seed(static_cast<uint64_t>(args.options.seed()));
+    auto agent = args.factory->make(context);
+
+    std::string run_dir = args.run_dir;
+    if (run_dir.empty()) {
+        run_dir = "runs/" + env_entry.name + "_" + args.algo + "_seed" +
+                  std::to_string(args.options.seed()) + "_" + timestamp();
+    }
+    if (fs::exists(run_dir) && !fs::is_empty(run_dir)) {
+        throw std::invalid_argument("--run-dir '" + run_dir + "' exists and is not empty");
+    }
+    fs::create_directories(run_dir);
+    write_file_atomic(run_dir + "/config.ini", cmd->config_to_str(true, true));
+
+    auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+    auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(run_dir + "/train.log");
+    auto logger =
+        std::make_shared<spdlog::logger>("train", spdlog::sinks_init_list{console, file});
+    logger->set_pattern("[%Y-%m-%d %H:%M:%S] %v");
+    logger->info("{} on {} (seed {}), {} steps → {}", args.algo, env_entry.name,
+                 args.options.seed(), args.options.steps(), run_dir);
+
+    Trainer trainer(args.options, env_entry.name, std::move(agent), run_dir, logger);
+    TrainResult result = trainer.run();
+    write_file_atomic(run_dir + "/DONE", std::to_string(result.steps) + "\n");
+    logger->info("done: {} steps in {:.1f} s, final eval return {:.2f} ± {:.2f}", result.steps,
+                 result.wall_time_s, result.last_eval.return_mean, result.last_eval.return_std);
+    logger->info("results: {}/results.csv", run_dir);
+    logger->flush();
+}
+
+}  // namespace
+
+std::string scan_flag(int argc, char** argv, const std::string& name) {
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        if (a == name && i + 1 < argc) return argv[i + 1];
+        if (a.rfind(name + "=", 0) == 0) return a.substr(name.size() + 1);
+    }
+    return "";
+}
+
+void add_train_command(CLI::App& app, const std::string& algo_from_argv) {
+    auto args = std::make_shared<TrainArgs>();
+    auto* cmd = app.add_subcommand(
+        "train",
+        "train an agent; writes config.ini, train.log, results.csv and progress.csv to the run "
+        "folder.\nPass --algo A --help to see algorithm A's options.");
+    cmd->add_option("--algo", args->algo,
+                    "algorithm: " + join(agent_registry().names(), ", "))->required();
+    cmd->add_option("--env", args->env, "environment (see `acerac envs`)")->required();
+    cmd->add_option("--run-dir", args->run_dir,
+                    "output folder (default: runs/<env>_<algo>_seed<S>_<time>)");
+    cmd->set_config("--config", "", "read options from an INI/TOML file (e.g. a run's config.ini)");
+    CliBinder train_binder(cmd, "Training loop");
+    visit_options(args->options, train_binder);
+    if (!algo_from_argv.empty() && agent_registry().contains(algo_from_argv)) {
+        args->factory = agent_registry().get(algo_from_argv).make_factory();
+        CliBinder algo_binder(cmd, "Algorithm options (" + algo_from_argv + ")");
+        args->factory->visit(algo_binder);
+    } else if (!algo_from_argv.empty()) {
+        agent_registry().get(algo_from_argv);  // throws UnknownName naming the choices
+    }
+    cmd->callback([args, cmd] { run_train(*args, cmd); });
+}
+
+}  // namespace acerac::cli

@@ -1,0 +1,21 @@
+// The `acerac` subcommands. Each add_*_command registers its flags and a callback on app; the
+// callbacks throw std::invalid_argument / std::runtime_error for bad input, which main() turns
+// into one line on stderr and exit code 2.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+namespace acerac::cli {
+
+void add_envs_command(CLI::App& app);
+void add_rollout_command(CLI::App& app);
+void add_replay_command(CLI::App& app);
+// The algorithm named by --algo in argv is looked up before parsing so that its options become
+// flags of `train`.
+void add_train_command(CLI::App& app, const std::string& algo_from_argv);
+
+// Value of `--name X` or `--name=X` in argv, or "" when absent.
+std::string scan_flag(int argc, char** argv, const std::string& name);
+
+}  // namespace acerac::cli

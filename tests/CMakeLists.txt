@@ -1,0 +1,21 @@
+# One Catch2 main shared by every test binary.
+add_library(acerac_catch_main OBJECT catch_main.cpp)
+target_link_libraries(acerac_catch_main PUBLIC Catch2::Catch2)
+
+# acerac_add_test(name SOURCES ... LIBS ...): a Catch2 binary registered with ctest. Tests tagged
+# [.slow] (or any hidden tag) are skipped by ctest; run them from the benchmarks.
+function(acerac_add_test name)
+    cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+    add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:acerac_catch_main>)
+    target_link_libraries(${name} PRIVATE Catch2::Catch2 ${T_LIBS})
+    target_compile_definitions(${name} PRIVATE
+        ACERAC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+        ACERAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    acerac_set_warnings(${name})
+    add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+add_subdirectory(core)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bullet/CMakeLists.txt)
+    add_subdirectory(bullet)
+endif()
