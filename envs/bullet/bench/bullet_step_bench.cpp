@@ -1,0 +1,95 @@
+// Steps/s of the Bullet locomotion envs, for comparison with PyBullet's table
+// (../shared/reference/pybullet/README.md, measured the same way: random actions, resets
+// excluded). Usage: bullet_step_bench [steps per env, default 5000] [env names...]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "envs/bullet/locomotion_env.h"
+
+namespace {
+
+using acerac::envs::bullet::LocomotionEnv;
+using Clock = std::chrono::steady_clock;
+
+struct Result {
+    double env_step_rate;
+    double physics_rate;
+};
+
+// Full env.step() rate and physics-only (apply torques + stepSimulation) rate.
+Result measure(const acerac::envs::bullet::LocomotionConfig& config, int steps) {
+    LocomotionEnv env(config);
+    const int act = env.spec().act_dim;
+    std::vector<float> obs(env.spec().obs_dim);
+    std::vector<double> action(act);
+    std::mt19937_64 rng(123);
+    std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+
+    // The physics-only run replays the full run's actions and reset points, so both time the
+    // same trajectory (the physics does not depend on the observation code).
+    std::vector<int> reset_after;
+    auto run = [&](bool physics_only) {
+        rng.seed(123);
+        env.reset(0, obs.data());
+        double seconds = 0.0;
+        size_t next_reset = 0;
+        for (int t = 0; t < steps; ++t) {
+            for (double& a : action) a = uniform(rng);
+            const auto start = Clock::now();
+            bool reset = false;
+            if (physics_only) {
+                env.physics_step(action.data());
+                reset = next_reset < reset_after.size() && reset_after[next_reset] == t;
+                if (reset) ++next_reset;
+            } else {
+                const acerac::StepOutcome out = env.step(action.data(), obs.data());
+                reset = out.terminated || out.truncated;
+                if (reset) reset_after.push_back(t);
+            }
+            seconds += std::chrono::duration<double>(Clock::now() - start).count();
+            if (reset) env.reset(std::nullopt, obs.data());
+        }
+        return steps / seconds;
+    };
+    Result r;
+    r.env_step_rate = run(false);
+    r.physics_rate = run(true);
+    return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const int steps = argc > 1 ? std::atoi(argv[1]) : 5000;
+    if (steps <= 0) {
+        std::fprintf(stderr, "bullet_step_bench: steps must be a positive integer\n");
+        return 2;
+    }
+    std::vector<std::string> names;
+    for (int i = 2; i < argc; ++i) names.push_back(argv[i]);
+    if (names.empty()) {
+        for (const auto& c : acerac::envs::bullet::locomotion_configs()) names.push_back(c.name);
+    }
+    // PyBullet's stepSimulation-only rates from its recordings (same machine kind).
+    auto pybullet_rate = [](const std::string& name) {
+        if (name == "Hopper") return 19086.0;
+        if (name == "Walker2D") return 10569.0;
+        if (name == "HalfCheetah") return 9321.0;
+        if (name == "Ant") return 6019.0;
+        return 0.0;
+    };
+    std::printf("%-12s %14s %18s %20s %8s\n", "env", "env.step/s", "physics-only/s",
+                "PyBullet physics/s", "ratio");
+    for (const std::string& name : names) {
+        const auto& config = acerac::envs::bullet::locomotion_config(name);
+        const Result r = measure(config, steps);
+        const double py = pybullet_rate(config.name);
+        std::printf("%-12s %14.0f %18.0f %20.0f %7.2fx\n", config.name.c_str(), r.env_step_rate,
+                    r.physics_rate, py, py > 0 ? r.physics_rate / py : 0.0);
+    }
+    return 0;
+}
