@@ -232,13 +232,13 @@ private:
     };
 
     void parse_geom(const XMLElement* e, BodyGeoms& out) const {
+        for (const char* k : {"quat", "euler", "xyaxes", "zaxis"}) {
+            if (e->Attribute(k)) fail(e, std::string("geom rotation (") + k + ") is not supported");
+        }
         check_attrs(e,
                     {"name", "type", "size", "fromto", "pos", "axisangle", "contype",
                      "conaffinity", "friction"},
                     kIgnoredGeomAttrs);
-        for (const char* k : {"quat", "euler", "xyaxes", "zaxis"}) {
-            if (e->Attribute(k)) fail(e, std::string("geom attribute ") + k + " is not supported");
-        }
         const char* type_c = attr(e, "type");
         const std::string type = type_c ? type_c : "sphere";
         GeomSpec g;
@@ -358,10 +358,10 @@ private:
     // `parent`: link index of the parent body's link (-1 base, kNoParent for the top body);
     // `parent_com`: its centre of mass in its body frame.
     void parse_body(const XMLElement* e, int parent, const btVector3& parent_com) {
-        check_attrs(e, {"name", "pos"}, {"childclass"});
         for (const char* k : {"quat", "euler", "axisangle", "xyaxes", "zaxis"}) {
             if (e->Attribute(k)) fail(e, std::string("body rotation (") + k + ") is not supported");
         }
+        check_attrs(e, {"name", "pos"}, {"childclass"});
         const char* name_c = e->Attribute("name");
         if (!name_c || !*name_c) fail(e, "body needs a name");
         const std::string name = name_c;
