@@ -94,8 +94,7 @@ void BulletWorld::build_robot() {
     robot_body_ = std::make_unique<btMultiBody>(n, base.mass, base.inertia, model_.fixed_base,
                                                 /*canSleep=*/false);
     robot_ = robot_body_.get();
-    robot_->setBaseWorldTransform(
-        btTransform(btQuaternion::getIdentity(), model_.base_position));
+    robot_->setBaseWorldTransform(btTransform(btQuaternion::getIdentity(), model_.base_position));
 
     const btQuaternion no_rotation = btQuaternion::getIdentity();
     for (int i = 0; i < n; ++i) {
@@ -162,8 +161,8 @@ void BulletWorld::build_robot() {
     for (int i = 0; i < n; ++i) {
         const btMultibodyLink::eFeatherstoneJointType type = robot_->getLink(i).m_jointType;
         if (type != btMultibodyLink::eRevolute && type != btMultibodyLink::ePrismatic) continue;
-        auto motor = std::make_unique<btMultiBodyJointMotor>(robot_, i, 0, btScalar(0),
-                                                             btScalar(1));
+        auto motor =
+            std::make_unique<btMultiBodyJointMotor>(robot_, i, 0, btScalar(0), btScalar(1));
         motor->setPositionTarget(0, 0);
         motor->setVelocityTarget(0, 1);
         world_->addMultiBodyConstraint(motor.get());
@@ -180,8 +179,7 @@ void BulletWorld::step(double dt, int substeps) {
 }
 
 void BulletWorld::reset_state(const std::vector<int>& links, const double* positions) {
-    robot_->setBaseWorldTransform(
-        btTransform(btQuaternion::getIdentity(), model_.base_position));
+    robot_->setBaseWorldTransform(btTransform(btQuaternion::getIdentity(), model_.base_position));
     robot_->setBaseVel(btVector3(0, 0, 0));
     robot_->setBaseOmega(btVector3(0, 0, 0));
     for (int i = 0; i < robot_->getNumLinks(); ++i) {

@@ -37,7 +37,7 @@ struct OrCollisionFilter : public btOverlapFilterCallback {
 };
 
 class BulletWorld {
-public:
+  public:
     // Friction the stadium floor gets after loading (scene_stadium.py), and its restitution.
     static constexpr double kFloorFriction = 0.8;
     static constexpr double kFloorRestitution = 0.5;
@@ -69,7 +69,7 @@ public:
     btQuaternion link_orientation(int link) const;
     btVector3 link_linear_velocity(int link);
 
-private:
+  private:
     void build_floor();
     void build_robot();
 

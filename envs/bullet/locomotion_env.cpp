@@ -16,8 +16,8 @@ constexpr double kElectricityCost = -2.0;
 constexpr double kStallTorqueCost = -0.1;
 constexpr double kJointsAtLimitCost = -0.1;
 
-const char* const kRewardTerms[] = {"alive", "progress", "electricity_cost",
-                                    "joints_at_limit_cost", "feet_collision_cost"};
+const char* const kRewardTerms[] = {"alive", "progress", "electricity_cost", "joints_at_limit_cost",
+                                    "feet_collision_cost"};
 
 // numpy's float64 sum (0 + pairwise_sum, 8 accumulators up to 128 elements), so means over the
 // parts and joints round as in PyBullet's Python code.
@@ -156,9 +156,8 @@ void LocomotionEnv::do_reset(std::optional<uint64_t> seed, float* obs) {
 
 bool LocomotionEnv::do_reset_to_joint_positions(const std::vector<double>& qpos, float* obs) {
     if (qpos.size() != joints_.size()) {
-        throw std::invalid_argument(config_.name + ": expected " +
-                                    std::to_string(joints_.size()) + " joint positions, got " +
-                                    std::to_string(qpos.size()));
+        throw std::invalid_argument(config_.name + ": expected " + std::to_string(joints_.size()) +
+                                    " joint positions, got " + std::to_string(qpos.size()));
     }
     for (double q : qpos) {
         if (!std::isfinite(q)) throw std::invalid_argument(config_.name + ": non-finite qpos");
@@ -223,7 +222,8 @@ StepOutcome LocomotionEnv::do_step(const double* action, float* obs, double* rew
 
     // Electricity uses the raw action and the float32 joint speeds.
     double* buf = sum_buffer_.data();
-    for (int i = 0; i < n; ++i) buf[i] = std::fabs(action[i] * static_cast<double>(joint_speeds_[i]));
+    for (int i = 0; i < n; ++i)
+        buf[i] = std::fabs(action[i] * static_cast<double>(joint_speeds_[i]));
     double electricity = kElectricityCost * (numpy_sum(buf, n) / n);
     for (int i = 0; i < n; ++i) buf[i] = action[i] * action[i];
     electricity += kStallTorqueCost * (numpy_sum(buf, n) / n);
@@ -300,9 +300,14 @@ void LocomotionEnv::calc_state(float* obs) {
     const double vy = s * v.x() + c * v.y() + 0 * v.z();
     const double vz = 0 * v.x() + 0 * v.y() + 1 * v.z();
 
-    const double more[8] = {z - initial_z_, std::sin(angle_to_target), std::cos(angle_to_target),
-                            0.3 * vx,      0.3 * vy,                  0.3 * vz,
-                            roll,          pitch};
+    const double more[8] = {z - initial_z_,
+                            std::sin(angle_to_target),
+                            std::cos(angle_to_target),
+                            0.3 * vx,
+                            0.3 * vy,
+                            0.3 * vz,
+                            roll,
+                            pitch};
     for (int i = 0; i < 8; ++i) obs[i] = clip_obs(static_cast<float>(more[i]));
     float* feet = obs + 8 + 2 * n;
     for (size_t i = 0; i < feet_contact_.size(); ++i) feet[i] = feet_contact_[i];

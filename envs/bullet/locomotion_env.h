@@ -14,14 +14,14 @@
 namespace acerac::envs::bullet {
 
 struct LocomotionConfig {
-    std::string name;        // env name, e.g. "Hopper"
-    std::string pybullet_id; // e.g. "HopperBulletEnv-v0"
-    std::string robot_file;  // file name in robot_dir(), or a path containing '/'
-    double power = 1.0;      // torque = power * power_coef * clip(a, -1, 1)
+    std::string name;         // env name, e.g. "Hopper"
+    std::string pybullet_id;  // e.g. "HopperBulletEnv-v0"
+    std::string robot_file;   // file name in robot_dir(), or a path containing '/'
+    double power = 1.0;       // torque = power * power_coef * clip(a, -1, 1)
     double default_power_coef = 100.0;
     std::vector<std::pair<std::string, double>> power_coefs;  // per-joint overrides
-    std::string torso = "torso";     // body whose pose and velocity the observation uses
-    std::vector<std::string> feet;   // contact flags, in observation order
+    std::string torso = "torso";    // body whose pose and velocity the observation uses
+    std::vector<std::string> feet;  // contact flags, in observation order
     // alive = +1 iff torso z > alive_min_z, |pitch| < alive_max_abs_pitch and none of the feet
     // listed (indices into `feet`, previous step's flags) touches the floor; else -1.
     double alive_min_z = -std::numeric_limits<double>::infinity();
@@ -35,7 +35,7 @@ const std::vector<LocomotionConfig>& locomotion_configs();
 const LocomotionConfig& locomotion_config(const std::string& name);
 
 class LocomotionEnv : public Env {
-public:
+  public:
     static constexpr double kControlDt = 0.0165;  // PyBullet: 0.0165/4 s x frame_skip 4
     static constexpr int kSubsteps = 4;
     static constexpr int kEpisodeSteps = 1000;
@@ -52,12 +52,12 @@ public:
     // Stepping the physics alone (torques from `action`), for the benchmark.
     void physics_step(const double* action);
 
-protected:
+  protected:
     void do_reset(std::optional<uint64_t> seed, float* obs) override;
     StepOutcome do_step(const double* action, float* obs, double* reward_terms) override;
     bool do_reset_to_joint_positions(const std::vector<double>& qpos, float* obs) override;
 
-private:
+  private:
     struct OrderedJoint {
         int link;
         double lower, upper;

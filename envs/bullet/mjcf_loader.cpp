@@ -28,17 +28,17 @@ using tinyxml2::XMLElement;
 // MuJoCo attributes PyBullet's importer ignores; accepted so the files can read like the
 // MuJoCo originals, without effect.
 const std::set<std::string> kIgnoredJointAttrs = {
-    "armature", "damping", "stiffness", "ref", "margin", "solimplimit", "solreflimit",
-    "frictionloss", "class", "user", "springref"};
+    "armature",    "damping",      "stiffness", "ref",  "margin",   "solimplimit",
+    "solreflimit", "frictionloss", "class",     "user", "springref"};
 const std::set<std::string> kIgnoredGeomAttrs = {
-    "density", "margin", "rgba", "material", "condim", "solimp", "solref", "class", "user",
-    "group", "solmix", "gap", "priority", "mass"};
-const std::set<std::string> kIgnoredTopLevel = {"option",   "size",   "custom",   "actuator",
-                                                "asset",    "visual", "contact",  "equality",
-                                                "tendon",   "sensor", "keyframe", "statistic"};
+    "density", "margin", "rgba",  "material", "condim", "solimp",   "solref",
+    "class",   "user",   "group", "solmix",   "gap",    "priority", "mass"};
+const std::set<std::string> kIgnoredTopLevel = {"option", "size",   "custom",   "actuator",
+                                                "asset",  "visual", "contact",  "equality",
+                                                "tendon", "sensor", "keyframe", "statistic"};
 
 class Parser {
-public:
+  public:
     Parser(std::string file) : file_(std::move(file)) {}
 
     RobotModel parse(const std::string& xml) {
@@ -84,7 +84,7 @@ public:
         return std::move(model_);
     }
 
-private:
+  private:
     static constexpr int kNoParent = -2;
 
     [[noreturn]] void fail(const XMLElement* e, const std::string& msg) const {
@@ -236,8 +236,8 @@ private:
             if (e->Attribute(k)) fail(e, std::string("geom rotation (") + k + ") is not supported");
         }
         check_attrs(e,
-                    {"name", "type", "size", "fromto", "pos", "axisangle", "contype",
-                     "conaffinity", "friction"},
+                    {"name", "type", "size", "fromto", "pos", "axisangle", "contype", "conaffinity",
+                     "friction"},
                     kIgnoredGeomAttrs);
         const char* type_c = attr(e, "type");
         const std::string type = type_c ? type_c : "sphere";
@@ -262,7 +262,8 @@ private:
                 out.volume += pi * r * r * length;
                 out.com = (g.from + g.to) * btScalar(0.5);
             } else {
-                if (size.size() < 2) fail(e, "a capsule without fromto needs size=\"radius half-length\"");
+                if (size.size() < 2)
+                    fail(e, "a capsule without fromto needs size=\"radius half-length\"");
                 g.type = GeomType::kCapsule;
                 g.half_length = size[1];
                 out.volume += pi * r * r * (2.0 * g.half_length);

@@ -36,7 +36,7 @@ struct LinkSpec {
     std::string name;        // body name; helper links get PyBullet's "link<model>_<n>"
     std::string joint_name;  // joint to the parent ("jointfix_..." for fixed joints)
     JointType joint = JointType::kFixed;
-    int parent = -1;  // link index of the parent, -1 = base
+    int parent = -1;          // link index of the parent, -1 = base
     btVector3 axis{0, 0, 0};  // unnormalised, exactly as in the file
     bool limited = false;
     double lower = 0.0, upper = 0.0;  // radians (or metres), float32 arithmetic as PyBullet

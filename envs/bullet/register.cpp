@@ -9,8 +9,8 @@ void register_bullet_envs(acerac::EnvRegistry& registry) {
         EnvEntry entry;
         entry.name = config.name;
         entry.aliases = {config.pybullet_id};
-        entry.description = "PyBullet's " + config.pybullet_id +
-                            " on Bullet (float64 btMultiBody); --time-scale K";
+        entry.description =
+            "PyBullet's " + config.pybullet_id + " on Bullet (float64 btMultiBody); --time-scale K";
         entry.make = [config](const EnvOptions& options) -> std::unique_ptr<Env> {
             return std::make_unique<bullet::LocomotionEnv>(config, options);
         };

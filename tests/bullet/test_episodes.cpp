@@ -1,7 +1,6 @@
 // Constant-action episodes (+0.5 on every joint, seeds 0..4 on one reused instance, as
 // recorded with PyBullet): lengths, returns and per-component sums.
 #include <catch2/catch.hpp>
-
 #include <string>
 #include <vector>
 
@@ -31,7 +30,8 @@ TEST_CASE("constant-0.5 episodes have PyBullet's lengths and returns", "[bullet]
                 int length = 0;
                 bool terminated = false;
                 for (;;) {
-                    const acerac::StepOutcome out = env->step(action.data(), obs.data(), terms.data());
+                    const acerac::StepOutcome out =
+                        env->step(action.data(), obs.data(), terms.data());
                     ++length;
                     ret += out.reward;
                     for (int k = 0; k < 5; ++k) term_sums[k] += terms[k];

@@ -1,7 +1,6 @@
 // The MJCF loader against the masses, inertias, COMs, frictions and joints PyBullet reports
 // (links.csv / joints.csv, extracted from the recordings' meta.json), and its error messages.
 #include <catch2/catch.hpp>
-
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -13,8 +12,8 @@ using acerac::envs::bullet::JointType;
 using acerac::envs::bullet::load_robot_file;
 using acerac::envs::bullet::load_robot_text;
 using acerac::envs::bullet::locomotion_config;
-using acerac::envs::bullet::RobotModel;
 using acerac::envs::bullet::robot_dir;
+using acerac::envs::bullet::RobotModel;
 using bullet_test::Csv;
 using bullet_test::read_csv;
 
@@ -75,7 +74,8 @@ TEST_CASE("joints: types, unnormalised axes and float32 degree limits", "[bullet
             REQUIRE(joints.rows.size() == model.links.size());
             for (size_t r = 0; r < joints.rows.size(); ++r) {
                 const auto& link = model.links[r];
-                const int type = static_cast<int>(joints.value(r, "type"));  // 0 rev 1 prism 4 fixed
+                const int type =
+                    static_cast<int>(joints.value(r, "type"));  // 0 rev 1 prism 4 fixed
                 const std::string name = joints.rows[r][joints.column("name")];
                 INFO(env << " joint " << r << " " << name);
                 if (type == 4) {
@@ -176,7 +176,8 @@ TEST_CASE("malformed robot files name the file and the element", "[bullet][loade
         {"<robot model=\"m\"/>", "<robot>: root element must be <mujoco>"},
         {replace(good, "limited=\"true\"", "limited=\"yes\""), "must be true or false"},
         {replace(good, "range=\"-10 10\"", "range=\"10 -10\""), "lower bound exceeds upper"},
-        {replace(good, "size=\"0.05\"", "size=\"0.05\" bogus=\"1\""), "unsupported attribute bogus"},
+        {replace(good, "size=\"0.05\"", "size=\"0.05\" bogus=\"1\""),
+         "unsupported attribute bogus"},
     };
     for (const Case& c : cases) {
         const std::string msg = error_of(c.xml);

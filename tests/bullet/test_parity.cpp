@@ -5,7 +5,6 @@
 // steps; 60 zero-action steps, HalfCheetah's zero-action rewards over 1000 steps). The tolerances
 // below leave room for 1-ulp float32 flips only; a modelling error shows up far above them.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <string>
 #include <vector>
@@ -45,14 +44,16 @@ Deviation replay(const std::string& env_name, const std::string& file) {
     for (size_t r = 0; r < rec.rows.size(); ++r) {
         if (rec.value(r, "step") == 0) {
             for (int i = 0; i < od; ++i) {
-                dev.obs = std::max(dev.obs, std::fabs(obs[i] - rec.value(r, "obs_" + std::to_string(i))));
+                dev.obs =
+                    std::max(dev.obs, std::fabs(obs[i] - rec.value(r, "obs_" + std::to_string(i))));
             }
             continue;
         }
         if (has_actions) action = rec.prefixed(r, "a_");
         const acerac::StepOutcome out = env->step(action.data(), obs.data(), terms.data());
         for (int i = 0; i < od; ++i) {
-            dev.obs = std::max(dev.obs, std::fabs(obs[i] - rec.value(r, "obs_" + std::to_string(i))));
+            dev.obs =
+                std::max(dev.obs, std::fabs(obs[i] - rec.value(r, "obs_" + std::to_string(i))));
         }
         dev.reward = std::max(dev.reward, std::fabs(out.reward - rec.value(r, "reward")));
         for (int k = 0; k < 5; ++k) {
@@ -118,8 +119,8 @@ TEST_CASE("zero-action episodes have PyBullet's lengths and returns", "[bullet][
                 const acerac::StepOutcome out = env->step(action.data(), obs.data());
                 ++length;
                 ret += out.reward;
-                worst_step_reward = std::max(
-                    worst_step_reward, std::fabs(out.reward - torso.value(length, "reward")));
+                worst_step_reward = std::max(worst_step_reward,
+                                             std::fabs(out.reward - torso.value(length, "reward")));
                 if (out.terminated || out.truncated) break;
             }
             CHECK(length == c.length);
@@ -142,7 +143,8 @@ TEST_CASE("reset observations for the recorded seeds 0..19 match", "[bullet][par
             for (size_t r = 0; r < rec.rows.size(); ++r) {
                 env->reset_to_joint_positions(rec.prefixed(r, "q_"), obs.data());
                 for (int i = 0; i < env->spec().obs_dim; ++i) {
-                    worst = std::max(worst, std::fabs(obs[i] - rec.value(r, "obs_" + std::to_string(i))));
+                    worst = std::max(worst,
+                                     std::fabs(obs[i] - rec.value(r, "obs_" + std::to_string(i))));
                 }
             }
             CHECK(worst <= kObsTol);

@@ -1,7 +1,6 @@
 // --time-scale K: control step 0.0165/K (4 substeps each), 1000*K steps, rewards / K; plus
 // registration, input checks and concurrent stepping.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <thread>
 #include <vector>

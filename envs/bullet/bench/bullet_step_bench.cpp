@@ -1,6 +1,8 @@
 // Steps/s of the Bullet locomotion envs, for comparison with PyBullet's table
 // (../shared/reference/pybullet/README.md, measured the same way: random actions, resets
 // excluded). Usage: bullet_step_bench [steps per env, default 5000] [env names...]
+#include <time.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -15,9 +17,21 @@ namespace {
 using acerac::envs::bullet::LocomotionEnv;
 using Clock = std::chrono::steady_clock;
 
+// Thread CPU time as well as wall time: on a shared machine the CPU-time rate shows what the
+// code costs when it has a core to itself.
+double thread_cpu_seconds() {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+struct Rate {
+    double wall, cpu;
+};
+
 struct Result {
-    double env_step_rate;
-    double physics_rate;
+    Rate env_step;
+    Rate physics;
 };
 
 // Full env.step() rate and physics-only (apply torques + stepSimulation) rate.
@@ -35,11 +49,12 @@ Result measure(const acerac::envs::bullet::LocomotionConfig& config, int steps) 
     auto run = [&](bool physics_only) {
         rng.seed(123);
         env.reset(0, obs.data());
-        double seconds = 0.0;
+        double seconds = 0.0, cpu_seconds = 0.0;
         size_t next_reset = 0;
         for (int t = 0; t < steps; ++t) {
             for (double& a : action) a = uniform(rng);
             const auto start = Clock::now();
+            const double cpu_start = thread_cpu_seconds();
             bool reset = false;
             if (physics_only) {
                 env.physics_step(action.data());
@@ -50,14 +65,15 @@ Result measure(const acerac::envs::bullet::LocomotionConfig& config, int steps) 
                 reset = out.terminated || out.truncated;
                 if (reset) reset_after.push_back(t);
             }
+            cpu_seconds += thread_cpu_seconds() - cpu_start;
             seconds += std::chrono::duration<double>(Clock::now() - start).count();
             if (reset) env.reset(std::nullopt, obs.data());
         }
-        return steps / seconds;
+        return Rate{steps / seconds, steps / cpu_seconds};
     };
     Result r;
-    r.env_step_rate = run(false);
-    r.physics_rate = run(true);
+    r.env_step = run(false);
+    r.physics = run(true);
     return r;
 }
 
@@ -82,14 +98,15 @@ int main(int argc, char** argv) {
         if (name == "Ant") return 6019.0;
         return 0.0;
     };
-    std::printf("%-12s %14s %18s %20s %8s\n", "env", "env.step/s", "physics-only/s",
-                "PyBullet physics/s", "ratio");
+    std::printf("%-12s %22s %22s %12s %12s\n", "env", "env.step/s wall (cpu)",
+                "physics/s wall (cpu)", "PyBullet", "cpu ratio");
     for (const std::string& name : names) {
         const auto& config = acerac::envs::bullet::locomotion_config(name);
         const Result r = measure(config, steps);
         const double py = pybullet_rate(config.name);
-        std::printf("%-12s %14.0f %18.0f %20.0f %7.2fx\n", config.name.c_str(), r.env_step_rate,
-                    r.physics_rate, py, py > 0 ? r.physics_rate / py : 0.0);
+        std::printf("%-12s %10.0f (%9.0f) %10.0f (%9.0f) %12.0f %11.2fx\n", config.name.c_str(),
+                    r.env_step.wall, r.env_step.cpu, r.physics.wall, r.physics.cpu, py,
+                    py > 0 ? r.physics.cpu / py : 0.0);
     }
     return 0;
 }
