@@ -8,6 +8,7 @@ acerac_set_warnings(acerac_env_core)
 # The framework core with LibTorch: VecEnv, Agent interface and registry, replay, trainer.
 add_library(acerac_core
     core/agent.cpp
+    core/mlp.cpp
     core/replay.cpp
     core/run_files.cpp
     core/thread_pool.cpp
@@ -18,3 +19,8 @@ target_link_libraries(acerac_core PUBLIC acerac::env_core acerac::torch spdlog::
 # LibTorch headers dominate compile time; one precompiled header shared by every torch target.
 target_precompile_headers(acerac_core PRIVATE core/torch_pch.h)
 acerac_set_warnings(acerac_core)
+
+# The ACERAC algorithm itself (noise process, window sampler, agent).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/algorithm/CMakeLists.txt)
+    add_subdirectory(algorithm)
+endif()

@@ -11,6 +11,13 @@ function(acerac_add_test name)
     target_compile_definitions(${name} PRIVATE
         ACERAC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
         ACERAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    # Torch tests share the core's precompiled LibTorch headers (most of their compile time).
+    foreach(lib acerac::registrations acerac::core acerac::algorithm)
+        if(lib IN_LIST T_LIBS)
+            target_precompile_headers(${name} REUSE_FROM acerac_core)
+            break()
+        endif()
+    endforeach()
     acerac_set_warnings(${name})
     add_test(NAME ${name} COMMAND ${name})
 endfunction()
@@ -18,4 +25,18 @@ endfunction()
 add_subdirectory(core)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bullet/CMakeLists.txt)
     add_subdirectory(bullet)
+endif()
+
+# The command line end to end, and source formatting.
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:acerac>)
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+    add_test(NAME clang_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh
+             ${PROJECT_SOURCE_DIR})
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/acerac/CMakeLists.txt)
+    add_subdirectory(acerac)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/baselines/CMakeLists.txt)
+    add_subdirectory(baselines)
 endif()

@@ -36,7 +36,7 @@ struct AgentContext {
 };
 
 class Agent {
-public:
+  public:
     virtual ~Agent() = default;
 
     // Actions [N, act_dim] (float32, normalised units, unclipped) for observations [N, obs_dim].
@@ -62,7 +62,7 @@ public:
 
 // Builds agents of one algorithm; holds that algorithm's options until make() is called.
 class AgentFactory {
-public:
+  public:
     virtual ~AgentFactory() = default;
     // Exposes the options fields (CLI flags, config files).
     virtual void visit(OptionVisitor& visitor) = 0;
@@ -74,7 +74,7 @@ public:
 // A factory that stores an Options struct and forwards to a constructor Agent(ctx, options).
 template <typename AgentT, typename Options>
 class SimpleAgentFactory : public AgentFactory {
-public:
+  public:
     void visit(OptionVisitor& visitor) override { visit_options(options_, visitor); }
     void validate() const override { options_.validate(); }
     std::unique_ptr<Agent> make(const AgentContext& context) const override {
@@ -82,7 +82,7 @@ public:
     }
     Options& options() { return options_; }
 
-private:
+  private:
     Options options_;
 };
 
@@ -93,13 +93,13 @@ struct AgentEntry {
 };
 
 class AgentRegistry {
-public:
+  public:
     void add(AgentEntry entry);
     const AgentEntry& get(const std::string& name) const;  // throws UnknownName
     bool contains(const std::string& name) const;
     std::vector<std::string> names() const;
 
-private:
+  private:
     std::vector<AgentEntry> entries_;
 };
 

@@ -15,10 +15,10 @@ struct EnvSpec {
     std::string name;
     int obs_dim = 0;
     int act_dim = 0;
-    std::vector<double> action_low;   // per action dimension, in the env's own units
-    std::vector<double> action_high;  // per action dimension
-    int max_episode_steps = 0;        // time limit; applied by Env::step, nowhere else
-    double control_dt = 0.0;          // simulated seconds per step
+    std::vector<double> action_low;         // per action dimension, in the env's own units
+    std::vector<double> action_high;        // per action dimension
+    int max_episode_steps = 0;              // time limit; applied by Env::step, nowhere else
+    double control_dt = 0.0;                // simulated seconds per step
     std::vector<std::string> reward_terms;  // names of the terms whose sum is the reward
 };
 
@@ -33,7 +33,7 @@ struct StepOutcome {
 // One environment instance. Subclasses implement do_reset/do_step; the public reset/step add the
 // time limit in this single place, so no env and no wrapper can apply it twice.
 class Env {
-public:
+  public:
     virtual ~Env() = default;
 
     virtual const EnvSpec& spec() const = 0;
@@ -69,7 +69,7 @@ public:
         return do_reset_to_joint_positions(qpos, obs);
     }
 
-protected:
+  protected:
     virtual void do_reset(std::optional<uint64_t> seed, float* obs) = 0;
     // Returns reward and terminated; `truncated` is set by step().
     virtual StepOutcome do_step(const double* action, float* obs, double* reward_terms) = 0;
@@ -77,7 +77,7 @@ protected:
         return false;
     }
 
-private:
+  private:
     int elapsed_steps_ = 0;
 };
 

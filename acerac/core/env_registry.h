@@ -15,7 +15,7 @@ namespace acerac {
 
 // Thrown for a name the registry does not know; the message names it and lists the valid choices.
 class UnknownName : public std::invalid_argument {
-public:
+  public:
     using std::invalid_argument::invalid_argument;
 };
 
@@ -29,16 +29,17 @@ struct EnvEntry {
 };
 
 class EnvRegistry {
-public:
+  public:
     void add(EnvEntry entry);
     // Canonical entry for a name or alias; throws UnknownName.
     const EnvEntry& get(const std::string& name_or_alias) const;
     bool contains(const std::string& name_or_alias) const;
     // Canonical names in registration order.
     std::vector<std::string> names() const;
-    std::unique_ptr<Env> make(const std::string& name_or_alias, const EnvOptions& options = {}) const;
+    std::unique_ptr<Env> make(const std::string& name_or_alias,
+                              const EnvOptions& options = {}) const;
 
-private:
+  private:
     std::vector<EnvEntry> entries_;
     std::map<std::string, size_t> index_;  // name or alias → entry
 };

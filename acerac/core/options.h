@@ -13,7 +13,7 @@ namespace acerac {
 
 // Receives the fields of an options struct. One overload per supported field type.
 class OptionVisitor {
-public:
+  public:
     virtual ~OptionVisitor() = default;
     virtual void field(const std::string& name, double& value, const std::string& help) = 0;
     virtual void field(const std::string& name, int64_t& value, const std::string& help) = 0;

@@ -75,14 +75,14 @@ void ReplayStorage::load(torch::serialize::InputArchive& archive, const std::str
     }
 }
 
-UniformSampler::UniformSampler(uint64_t seed)
-    : generator_(at::detail::createCPUGenerator(seed)) {}
+UniformSampler::UniformSampler(uint64_t seed) : generator_(at::detail::createCPUGenerator(seed)) {}
 
 ReplayIndex UniformSampler::sample(const ReplayStorage& storage, int64_t batch_size) {
     if (storage.size() == 0) throw std::logic_error("sampling from an empty replay");
     auto flat = torch::randint(storage.transitions(), {batch_size}, generator_,
                                torch::TensorOptions().dtype(torch::kInt64));
-    return {torch::div(flat, storage.num_envs(), "floor"), torch::remainder(flat, storage.num_envs())};
+    return {torch::div(flat, storage.num_envs(), "floor"),
+            torch::remainder(flat, storage.num_envs())};
 }
 
 torch::Tensor UniformSampler::gather(const ReplayStorage& storage, const std::string& name,

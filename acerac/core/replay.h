@@ -21,7 +21,7 @@ struct ReplayField {
 };
 
 class ReplayStorage {
-public:
+  public:
     ReplayStorage(int64_t capacity, int num_envs, std::vector<ReplayField> fields);
 
     // Appends one row: for every field, a tensor [num_envs, ...shape]. Fields must all be given.
@@ -33,15 +33,15 @@ public:
 
     int64_t capacity() const { return capacity_; }
     int num_envs() const { return num_envs_; }
-    int64_t size() const { return size_; }           // filled rows, <= capacity
-    int64_t cursor() const { return cursor_; }       // next row to be written
-    int64_t total_added() const { return total_; }   // rows ever added
+    int64_t size() const { return size_; }          // filled rows, <= capacity
+    int64_t cursor() const { return cursor_; }      // next row to be written
+    int64_t total_added() const { return total_; }  // rows ever added
     int64_t transitions() const { return size_ * num_envs_; }
 
     void save(torch::serialize::OutputArchive& archive, const std::string& prefix) const;
     void load(torch::serialize::InputArchive& archive, const std::string& prefix);
 
-private:
+  private:
     int field_index(const std::string& name) const;
 
     int64_t capacity_;
@@ -59,7 +59,7 @@ struct ReplayIndex {
 
 // Uniform transitions over everything stored (SAC, ACER starting points).
 class UniformSampler {
-public:
+  public:
     explicit UniformSampler(uint64_t seed);
     ReplayIndex sample(const ReplayStorage& storage, int64_t batch_size);
     // field[row, env] for each sampled pair → [B, ...shape].
@@ -67,7 +67,7 @@ public:
                                 const ReplayIndex& index);
     torch::Generator& generator() { return generator_; }
 
-private:
+  private:
     torch::Generator generator_;
 };
 

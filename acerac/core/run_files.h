@@ -13,7 +13,7 @@ std::string read_file(const std::string& path);
 
 // A CSV table kept in memory and rewritten atomically on every flush.
 class CsvTable {
-public:
+  public:
     CsvTable(std::string path, std::vector<std::string> columns);
     const std::vector<std::string>& columns() const { return columns_; }
     void add_row(const std::vector<double>& values);
@@ -22,7 +22,7 @@ public:
     // Rows already on disk (for resuming); checks the header matches.
     void load_existing();
 
-private:
+  private:
     std::string path_;
     std::vector<std::string> columns_;
     std::vector<std::string> rows_;

@@ -10,7 +10,7 @@
 namespace acerac {
 
 class ThreadPool {
-public:
+  public:
     // num_threads <= 1 runs everything on the calling thread.
     explicit ThreadPool(int num_threads);
     ~ThreadPool();
@@ -24,7 +24,7 @@ public:
     // first exception thrown by fn.
     void parallel_for(int n, const std::function<void(int)>& fn);
 
-private:
+  private:
     void worker_loop(int worker);
 
     int num_threads_;

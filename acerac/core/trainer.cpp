@@ -40,7 +40,8 @@ struct MetricAccumulator {
     void add(const Metrics& m) {
         if (names.empty())
             for (const auto& [k, v] : m.values) names.push_back(k), sums.push_back(0.0);
-        for (size_t i = 0; i < m.values.size() && i < sums.size(); ++i) sums[i] += m.values[i].second;
+        for (size_t i = 0; i < m.values.size() && i < sums.size(); ++i)
+            sums[i] += m.values[i].second;
         ++count;
     }
     double mean(size_t i) const { return count ? sums[i] / count : std::nan(""); }
@@ -70,9 +71,8 @@ void TrainOptions::validate() const {
 }
 
 const std::vector<std::string>& results_columns() {
-    static const std::vector<std::string> cols = {"time_step", "eval_return_mean",
-                                                  "eval_return_std", "eval_length_mean",
-                                                  "wall_time_s"};
+    static const std::vector<std::string> cols = {
+        "time_step", "eval_return_mean", "eval_return_std", "eval_length_mean", "wall_time_s"};
     return cols;
 }
 
@@ -109,7 +109,8 @@ EvalResult evaluate(Agent& agent, VecEnv& env, int episodes, uint64_t seed) {
     double s = 0, s2 = 0, l = 0;
     for (int i = 0; i < episodes; ++i) s += r.returns[i], l += r.lengths[i];
     r.return_mean = s / episodes;
-    for (int i = 0; i < episodes; ++i) s2 += (r.returns[i] - r.return_mean) * (r.returns[i] - r.return_mean);
+    for (int i = 0; i < episodes; ++i)
+        s2 += (r.returns[i] - r.return_mean) * (r.returns[i] - r.return_mean);
     r.return_std = std::sqrt(s2 / episodes);  // population sd, as the authors' results.csv
     r.length_mean = l / episodes;
     return r;
@@ -151,8 +152,8 @@ TrainResult Trainer::run() {
                          seconds_since(t0)});
         results.flush();
         if (tty) std::fprintf(stderr, "\r\033[K");
-        logger_->info("eval @ {} steps: return {:.2f} ± {:.2f}, length {:.1f}", step,
-                      e.return_mean, e.return_std, e.length_mean);
+        logger_->info("eval @ {} steps: return {:.2f} ± {:.2f}, length {:.1f}", step, e.return_mean,
+                      e.return_std, e.length_mean);
         out.last_eval = e;
     };
 
@@ -198,7 +199,8 @@ TrainResult Trainer::run() {
             std::vector<double> row = {static_cast<double>(step), sps, ret_mean,
                                        static_cast<double>(recent_returns.size()),
                                        seconds_since(t0)};
-            for (size_t i = 0; i + 5 < progress->columns().size(); ++i) row.push_back(metrics.mean(i));
+            for (size_t i = 0; i + 5 < progress->columns().size(); ++i)
+                row.push_back(metrics.mean(i));
             progress->add_row(row);
             progress->flush();
             recent_returns.clear();
@@ -206,10 +208,10 @@ TrainResult Trainer::run() {
             const double eta = sps > 0 ? (options_.steps() - step) / sps : NAN;
             const double elapsed = seconds_since(t0);
             if (tty) {
-                std::fprintf(stderr, "\r\033[K%lld/%lld steps  %.0f steps/s  last eval %.1f  ETA %s",
-                             static_cast<long long>(step),
-                             static_cast<long long>(options_.steps()), sps,
-                             out.last_eval.return_mean, format_duration(eta).c_str());
+                std::fprintf(stderr,
+                             "\r\033[K%lld/%lld steps  %.0f steps/s  last eval %.1f  ETA %s",
+                             static_cast<long long>(step), static_cast<long long>(options_.steps()),
+                             sps, out.last_eval.return_mean, format_duration(eta).c_str());
                 std::fflush(stderr);
             } else if (elapsed - last_line >= 30.0) {
                 last_line = elapsed;

@@ -17,15 +17,16 @@ class logger;
 namespace acerac {
 
 struct TrainOptions {
-    TORCH_ARG(int64_t, steps) = 3'000'000;     // env steps in total (paper: 3M)
-    TORCH_ARG(int64_t, seed) = 0;              // drives envs, agent and evaluation
-    TORCH_ARG(int64_t, eval_every) = 30'000;   // env steps between evaluations (paper: 30k)
-    TORCH_ARG(int64_t, eval_episodes) = 5;     // deterministic episodes per evaluation (paper: 5)
-    TORCH_ARG(int64_t, num_envs) = 1;          // parallel training envs (paper: 1)
-    TORCH_ARG(int64_t, env_threads) = 1;       // threads stepping the envs
-    TORCH_ARG(int64_t, log_every) = 1000;      // env steps between progress.csv rows
-    TORCH_ARG(int64_t, time_scale) = 1;        // K: control step divided by K (Bullet envs)
+    TORCH_ARG(int64_t, steps) = 3'000'000;    // env steps in total (paper: 3M)
+    TORCH_ARG(int64_t, seed) = 0;             // drives envs, agent and evaluation
+    TORCH_ARG(int64_t, eval_every) = 30'000;  // env steps between evaluations (paper: 30k)
+    TORCH_ARG(int64_t, eval_episodes) = 5;    // deterministic episodes per evaluation (paper: 5)
+    TORCH_ARG(int64_t, num_envs) = 1;         // parallel training envs (paper: 1)
+    TORCH_ARG(int64_t, env_threads) = 1;      // threads stepping the envs
+    TORCH_ARG(int64_t, log_every) = 1000;     // env steps between progress.csv rows
+    TORCH_ARG(int64_t, time_scale) = 1;       // K: control step divided by K (Bullet envs)
 
+  public:  // TORCH_ARG leaves the members private
     template <typename F>
     void for_each_field(F&& f) {
         f("steps", steps_, "total environment steps");
@@ -57,13 +58,13 @@ struct TrainResult {
 };
 
 class Trainer {
-public:
+  public:
     // run_dir must exist; the trainer writes results.csv, progress.csv and train.log into it.
     Trainer(TrainOptions options, std::string env_name, std::unique_ptr<Agent> agent,
             std::string run_dir, std::shared_ptr<spdlog::logger> logger);
     TrainResult run();
 
-private:
+  private:
     TrainOptions options_;
     std::string env_name_;
     std::unique_ptr<Agent> agent_;

@@ -25,20 +25,20 @@ namespace acerac {
 // One batch of transitions (s_t, a_t, r_t, s_{t+1}). All tensors are [N, ...] and owned by the
 // VecEnv: they are overwritten by the next step(), copy what must outlive it.
 struct StepBatch {
-    torch::Tensor obs;            // [N, obs_dim] float32, s_t (what the agent acted on)
-    torch::Tensor action;         // [N, act_dim] float32, a_t as the agent sent it (normalised)
-    torch::Tensor reward;         // [N] float32
-    torch::Tensor next_obs;       // [N, obs_dim] float32, s_{t+1}; the true final obs at ends
-    torch::Tensor terminated;     // [N] bool, s_{t+1} is terminal (V = 0)
-    torch::Tensor truncated;      // [N] bool, cut by the time limit (bootstrap V(s_{t+1}))
-    torch::Tensor episode_start;  // [N] bool, s_t is the first observation of its episode
-    torch::Tensor reward_terms;   // [N, n_terms] float64, named by spec().reward_terms
+    torch::Tensor obs;             // [N, obs_dim] float32, s_t (what the agent acted on)
+    torch::Tensor action;          // [N, act_dim] float32, a_t as the agent sent it (normalised)
+    torch::Tensor reward;          // [N] float32
+    torch::Tensor next_obs;        // [N, obs_dim] float32, s_{t+1}; the true final obs at ends
+    torch::Tensor terminated;      // [N] bool, s_{t+1} is terminal (V = 0)
+    torch::Tensor truncated;       // [N] bool, cut by the time limit (bootstrap V(s_{t+1}))
+    torch::Tensor episode_start;   // [N] bool, s_t is the first observation of its episode
+    torch::Tensor reward_terms;    // [N, n_terms] float64, named by spec().reward_terms
     torch::Tensor episode_return;  // [N] float64, return of the episode that ended (else 0)
     torch::Tensor episode_length;  // [N] int64, length of the episode that ended (else 0)
 };
 
 class VecEnv {
-public:
+  public:
     // All envs must share one spec. num_threads <= 1 steps serially on the calling thread.
     VecEnv(std::vector<std::unique_ptr<Env>> envs, int num_threads = 1);
 
@@ -61,7 +61,7 @@ public:
         return offset_[j] + scale_[j] * normalised;
     }
 
-private:
+  private:
     std::vector<std::unique_ptr<Env>> envs_;
     ThreadPool pool_;
     std::vector<double> scale_, offset_;

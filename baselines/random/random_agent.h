@@ -12,7 +12,7 @@ struct RandomOptions {
 };
 
 class RandomAgent : public Agent {
-public:
+  public:
     RandomAgent(const AgentContext& context, const RandomOptions& options);
     torch::Tensor act(const torch::Tensor& obs, const torch::Tensor& episode_start,
                       ActMode mode) override;
@@ -22,7 +22,7 @@ public:
     void save(torch::serialize::OutputArchive& archive) const override;
     void load(torch::serialize::InputArchive& archive) override;
 
-private:
+  private:
     int act_dim_;
     torch::Generator generator_;
 };

@@ -51,10 +51,9 @@ StepOutcome Pendulum::do_step(const double* action, float* obs, double* reward_t
     const double torque_cost = 0.001 * u * u;
 
     // Semi-implicit Euler exactly as Pendulum-v1: velocity first, clipped, then angle.
-    double new_theta_dot =
-        theta_dot_ + (3.0 * kGravity / (2.0 * kLength) * std::sin(theta_) +
-                      3.0 / (kMass * kLength * kLength) * u) *
-                         kDt;
+    double new_theta_dot = theta_dot_ + (3.0 * kGravity / (2.0 * kLength) * std::sin(theta_) +
+                                         3.0 / (kMass * kLength * kLength) * u) *
+                                            kDt;
     new_theta_dot = std::clamp(new_theta_dot, -kMaxSpeed, kMaxSpeed);
     theta_ = theta_ + new_theta_dot * kDt;
     theta_dot_ = new_theta_dot;

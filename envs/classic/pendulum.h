@@ -9,7 +9,7 @@
 namespace acerac::envs {
 
 class Pendulum : public Env {
-public:
+  public:
     // Gymnasium Pendulum-v1 constants.
     static constexpr double kGravity = 10.0;
     static constexpr double kMass = 1.0;
@@ -31,11 +31,11 @@ public:
         theta_dot_ = theta_dot;
     }
 
-protected:
+  protected:
     void do_reset(std::optional<uint64_t> seed, float* obs) override;
     StepOutcome do_step(const double* action, float* obs, double* reward_terms) override;
 
-private:
+  private:
     void write_obs(float* obs) const;
     double uniform(double low, double high);
 

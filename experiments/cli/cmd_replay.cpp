@@ -119,8 +119,7 @@ void add_replay_command(CLI::App& app) {
     cmd->add_option("--qpos", args->qpos,
                     "ordered joint positions q1,q2,... (radians; use --qpos=... for negatives)")
         ->required();
-    cmd->add_option("--actions", args->actions, "CSV with action columns a_0..a_{d-1}")
-        ->required();
+    cmd->add_option("--actions", args->actions, "CSV with action columns a_0..a_{d-1}")->required();
     cmd->add_option("--time-scale", args->time_scale, "time-step refinement K >= 1")
         ->capture_default_str();
     cmd->add_option("--out", args->out, "CSV to write (default: stdout)");

@@ -36,7 +36,8 @@ FixedPolicy parse_policy(const std::string& text) {
     if (text == "zero") return {FixedPolicy::kConstant, 0.0};
     if (text.rfind("const:", 0) == 0) {
         double v = parse_double(text.substr(6), "--policy const:V");
-        if (!std::isfinite(v)) throw std::invalid_argument("--policy: '" + text + "' is not finite");
+        if (!std::isfinite(v))
+            throw std::invalid_argument("--policy: '" + text + "' is not finite");
         return {FixedPolicy::kConstant, v};
     }
     throw std::invalid_argument("--policy: unknown policy '" + text +
@@ -76,8 +77,8 @@ void run_rollout(const RolloutArgs& args) {
             if (b.terminated.item<bool>() || b.truncated.item<bool>()) {
                 const double ret = b.episode_return.item<double>();
                 const long len = b.episode_length.item<int64_t>();
-                csv += std::to_string(ep) + "," + std::to_string(seed) + "," +
-                       format_double(ret) + "," + std::to_string(len) + "\n";
+                csv += std::to_string(ep) + "," + std::to_string(seed) + "," + format_double(ret) +
+                       "," + std::to_string(len) + "\n";
                 sum += ret, sum2 += ret * ret, len_sum += len;
                 break;
             }

@@ -5,8 +5,10 @@
 #include <torch/torch.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 
 #include "acerac/core/agent.h"
 #include "acerac/core/env_registry.h"
@@ -23,7 +25,7 @@ namespace {
 
 // Binds every field of an options struct to a --kebab-case flag in one option group.
 class CliBinder : public OptionVisitor {
-public:
+  public:
     CliBinder(CLI::App* app, std::string group) : app_(app), group_(std::move(group)) {}
     void field(const std::string& n, double& v, const std::string& h) override { bind(n, v, h); }
     void field(const std::string& n, int64_t& v, const std::string& h) override { bind(n, v, h); }
@@ -32,11 +34,13 @@ public:
         bind(n, v, h);
     }
     void field(const std::string& n, std::vector<int64_t>& v, const std::string& h) override {
-        app_->add_option("--" + kebab(n), v, h)->delimiter(',')->capture_default_str()->group(
-            group_);
+        app_->add_option("--" + kebab(n), v, h)
+            ->delimiter(',')
+            ->capture_default_str()
+            ->group(group_);
     }
 
-private:
+  private:
     template <typename T>
     void bind(const std::string& name, T& value, const std::string& help) {
         app_->add_option("--" + kebab(name), value, help)->capture_default_str()->group(group_);
@@ -62,7 +66,7 @@ std::string timestamp() {
 
 void run_train(TrainArgs& args, CLI::App* cmd) {
     const EnvEntry& env_entry = env_registry().get(args.env);  // throws for unknown names
-    if (!args.factory) agent_registry().get(args.algo);       // throws: unknown algorithm
+    if (!args.factory) agent_registry().get(args.algo);        // throws: unknown algorithm
     args.options.validate();
     args.factory->validate();
 
@@ -87,8 +91,7 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
 
     auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
     auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(run_dir + "/train.log");
-    auto logger =
-        std::make_shared<spdlog::logger>("train", spdlog::sinks_init_list{console, file});
+    auto logger = std::make_shared<spdlog::logger>("train", spdlog::sinks_init_list{console, file});
     logger->set_pattern("[%Y-%m-%d %H:%M:%S] %v");
     logger->info("{} on {} (seed {}), {} steps → {}", args.algo, env_entry.name,
                  args.options.seed(), args.options.steps(), run_dir);
@@ -113,18 +116,51 @@ std::string scan_flag(int argc, char** argv, const std::string& name) {
     return "";
 }
 
-void add_train_command(CLI::App& app, const std::string& algo_from_argv) {
+std::string config_dir() {
+    if (const char* dir = std::getenv("ACERAC_CONFIG_DIR")) return dir;
+    return ACERAC_CONFIG_DIR;
+}
+
+std::string default_config_path(const std::string& algo, const std::string& env) {
+    if (algo.empty() || env.empty() || !env_registry().contains(env)) return "";
+    const std::string path =
+        config_dir() + "/" + algo + "/" + env_registry().get(env).name + ".ini";
+    return fs::exists(path) ? path : "";
+}
+
+std::string scan_config(const std::string& path, const std::string& key) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("--config: cannot read '" + path + "'");
+    std::string line;
+    while (std::getline(in, line)) {
+        auto eq = line.find('=');
+        if (eq == std::string::npos || trim(line.substr(0, eq)) != key) continue;
+        std::string value = trim(line.substr(eq + 1));
+        if (value.size() >= 2 && (value.front() == '"' || value.front() == '\'')) {
+            value = value.substr(1, value.size() - 2);
+        }
+        return value;
+    }
+    return "";
+}
+
+void add_train_command(CLI::App& app, const std::string& algo_from_argv,
+                       const std::string& env_from_argv) {
     auto args = std::make_shared<TrainArgs>();
     auto* cmd = app.add_subcommand(
         "train",
         "train an agent; writes config.ini, train.log, results.csv and progress.csv to the run "
         "folder.\nPass --algo A --help to see algorithm A's options.");
-    cmd->add_option("--algo", args->algo,
-                    "algorithm: " + join(agent_registry().names(), ", "))->required();
+    cmd->add_option("--algo", args->algo, "algorithm: " + join(agent_registry().names(), ", "))
+        ->required();
     cmd->add_option("--env", args->env, "environment (see `acerac envs`)")->required();
     cmd->add_option("--run-dir", args->run_dir,
                     "output folder (default: runs/<env>_<algo>_seed<S>_<time>)");
-    cmd->set_config("--config", "", "read options from an INI/TOML file (e.g. a run's config.ini)");
+    // Per-env defaults are data: experiments/configs/<algo>/<Env>.ini is read unless --config
+    // names another file; flags given on the command line override either.
+    cmd->set_config("--config", default_config_path(algo_from_argv, env_from_argv),
+                    "INI/TOML file of options (default: experiments/configs/<algo>/<env>.ini if "
+                    "present; a run's config.ini reproduces that run)");
     CliBinder train_binder(cmd, "Training loop");
     visit_options(args->options, train_binder);
     if (!algo_from_argv.empty() && agent_registry().contains(algo_from_argv)) {

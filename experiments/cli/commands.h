@@ -13,9 +13,15 @@ void add_rollout_command(CLI::App& app);
 void add_replay_command(CLI::App& app);
 // The algorithm named by --algo in argv is looked up before parsing so that its options become
 // flags of `train`.
-void add_train_command(CLI::App& app, const std::string& algo_from_argv);
+void add_train_command(CLI::App& app, const std::string& algo_from_argv,
+                       const std::string& env_from_argv);
+// Folder of the per-algorithm, per-env default config files ($ACERAC_CONFIG_DIR overrides).
+std::string config_dir();
 
 // Value of `--name X` or `--name=X` in argv, or "" when absent.
 std::string scan_flag(int argc, char** argv, const std::string& name);
+// Value of `key = value` (quotes stripped) in an INI/TOML config file, or "" when absent. Throws
+// std::runtime_error naming the file when it cannot be read.
+std::string scan_config(const std::string& path, const std::string& key);
 
 }  // namespace acerac::cli

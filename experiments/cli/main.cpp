@@ -23,7 +23,16 @@ int main(int argc, char** argv) {
         acerac::cli::add_envs_command(app);
         acerac::cli::add_rollout_command(app);
         acerac::cli::add_replay_command(app);
-        acerac::cli::add_train_command(app, acerac::cli::scan_flag(argc, argv, "--algo"));
+        // train's flags depend on the algorithm, so --algo and --env are looked up before
+        // parsing, on the command line or else in the --config file.
+        const std::string config = acerac::cli::scan_flag(argc, argv, "--config");
+        if (!config.empty()) acerac::cli::scan_config(config, "algo");  // unreadable → error
+        auto pre_scan = [&](const std::string& name) {
+            std::string value = acerac::cli::scan_flag(argc, argv, "--" + name);
+            return value.empty() && !config.empty() ? acerac::cli::scan_config(config, name)
+                                                    : value;
+        };
+        acerac::cli::add_train_command(app, pre_scan("algo"), pre_scan("env"));
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);

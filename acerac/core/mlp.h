@@ -1,0 +1,47 @@
+// The multilayer perceptron every agent builds its networks from.
+#pragma once
+
+#include <torch/nn/module.h>
+#include <torch/nn/modules/container/modulelist.h>
+#include <torch/nn/modules/linear.h>
+#include <torch/nn/pimpl.h>
+
+#include <string>
+#include <vector>
+
+namespace acerac {
+
+enum class Activation { kTanh, kRelu };
+// "tanh" or "relu"; throws std::invalid_argument naming the value.
+Activation parse_activation(const std::string& name);
+
+struct MlpOptions {
+    int64_t in = 0;
+    int64_t out = 0;
+    std::vector<int64_t> hidden = {256, 256};  // the paper: two hidden layers of 256
+    Activation activation = Activation::kTanh;
+    // Scale of the "normc" initialisation of every weight matrix (each output row ~ N(0, 1)
+    // scaled to this L2 norm), biases zero, as the ACERAC authors; 0 keeps LibTorch's default.
+    double normc_scale = 1.0;
+    // Separate normc scale of the output layer (<0: same as normc_scale).
+    double output_normc_scale = -1.0;
+};
+
+// Linear layers with activation between them and a linear output.
+class MlpImpl : public torch::nn::Module {
+  public:
+    explicit MlpImpl(const MlpOptions& options);
+    torch::Tensor forward(torch::Tensor x);
+    const MlpOptions& options() const { return options_; }
+
+  private:
+    MlpOptions options_;
+    std::vector<torch::nn::Linear> layers_;
+};
+TORCH_MODULE(Mlp);
+
+// tanh(x + bias) with a hand-written backward: Debian's LibTorch tanh kernel is slow
+// (perf-notes: ~0.8 ms per 1280x256), this fused version does one pass each way.
+torch::Tensor fused_bias_tanh(const torch::Tensor& x, const torch::Tensor& bias);
+
+}  // namespace acerac

@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# The acerac command line end to end: output schemas, error handling, config round trip.
+# usage: test_cli.sh path/to/acerac
+set -u
+bin=${1:?usage: test_cli.sh path/to/acerac}
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+pass() { echo "ok: $*"; }
+
+# expect_error "description" "needle" args...: exit code 2, one line on stderr naming needle.
+expect_error() {
+    local what=$1 needle=$2; shift 2
+    "$bin" "$@" > "$tmp/out" 2> "$tmp/err"; local rc=$?
+    if [ $rc -ne 2 ]; then fail "$what: exit $rc, want 2"; return; fi
+    if ! grep -qF -- "$needle" "$tmp/err"; then fail "$what: stderr lacks '$needle': $(cat "$tmp/err")"; return; fi
+    if [ "$(grep -c . "$tmp/err")" -ne 1 ]; then fail "$what: want one error line, got: $(cat "$tmp/err")"; return; fi
+    if grep -qi "terminate called\|stack\|core dumped" "$tmp/err"; then fail "$what: crash output"; return; fi
+    pass "$what"
+}
+
+# --- envs
+"$bin" envs > "$tmp/envs" || fail "envs exits non-zero"
+grep -Eq '^Pendulum +3 +1 +200' "$tmp/envs" && pass "envs lists Pendulum 3/1/200" || fail "envs: $(cat "$tmp/envs")"
+
+# --- rollout
+"$bin" rollout --env Pendulum --policy random --episodes 3 --seed 5 --out "$tmp/r.csv" 2> "$tmp/sum" \
+    || fail "rollout exits non-zero"
+[ "$(head -1 "$tmp/r.csv")" = "episode,seed,return,length" ] && pass "rollout header" || fail "rollout header: $(head -1 "$tmp/r.csv")"
+[ "$(grep -c . "$tmp/r.csv")" -eq 4 ] && pass "rollout rows" || fail "rollout: want 3 rows"
+awk -F, 'NR>1 && ($2 != 4+NR-1 || $4 != 200) {exit 1}' "$tmp/r.csv" && pass "rollout seeds S+k, length 200" || fail "rollout seeds/lengths: $(cat "$tmp/r.csv")"
+grep -q "3 episodes, return" "$tmp/sum" && pass "rollout summary line" || fail "rollout summary: $(cat "$tmp/sum")"
+"$bin" rollout --env Pendulum --policy zero --episodes 2 --seed 5 > "$tmp/z1.csv" 2>/dev/null
+"$bin" rollout --env Pendulum --policy const:-0.0 --episodes 2 --seed 5 > "$tmp/z2.csv" 2>/dev/null
+cmp -s "$tmp/z1.csv" "$tmp/z2.csv" && pass "rollout zero == const:-0.0 (negative values parse)" || fail "zero vs const:-0.0 differ"
+"$bin" rollout --env Pendulum --policy const:1 --episodes 1 --seed 5 > "$tmp/c1.csv" 2>/dev/null
+cmp -s "$tmp/z1.csv" "$tmp/c1.csv" && fail "const:1 gives the zero policy's returns" || pass "const:1 differs from zero"
+
+# --- train: run folder and results schema
+"$bin" train --algo random --env Pendulum --steps 600 --eval-every 200 --eval-episodes 2 --log-every 100 \
+    --seed 3 --run-dir "$tmp/run" > /dev/null 2>&1 || fail "train random exits non-zero"
+[ "$(head -1 "$tmp/run/results.csv")" = "time_step,eval_return_mean,eval_return_std,eval_length_mean,wall_time_s" ] \
+    && pass "results.csv header" || fail "results.csv header: $(head -1 "$tmp/run/results.csv")"
+[ "$(cut -d, -f1 "$tmp/run/results.csv" | tail -n +2 | tr '\n' ' ')" = "0 200 400 600 " ] \
+    && pass "results.csv evaluations at 0, 200, 400, 600" || fail "results.csv rows: $(cat "$tmp/run/results.csv")"
+awk -F, 'NR>1 && ($4 != 200 || $2 > -1 || $2 < -2000) {exit 1}' "$tmp/run/results.csv" \
+    && pass "results.csv values plausible (Pendulum returns, length 200)" || fail "results values: $(cat "$tmp/run/results.csv")"
+for f in config.ini train.log progress.csv DONE; do
+    [ -s "$tmp/run/$f" ] && pass "run folder has $f" || fail "run folder lacks $f"
+done
+head -1 "$tmp/run/progress.csv" | grep -q "^time_step,steps_per_s,train_return_mean" \
+    && pass "progress.csv header" || fail "progress.csv header: $(head -1 "$tmp/run/progress.csv")"
+[ "$(grep -c . "$tmp/run/progress.csv")" -eq 7 ] && pass "progress.csv rows every 100 steps" || fail "progress rows"
+
+# --- config round trip: the resolved config reproduces the run
+"$bin" train --config "$tmp/run/config.ini" --run-dir "$tmp/run2" > /dev/null 2>&1 || fail "train --config exits non-zero"
+if cut -d, -f1-4 "$tmp/run/results.csv" | cmp -s - <(cut -d, -f1-4 "$tmp/run2/results.csv"); then
+    pass "config.ini round trip reproduces results.csv"
+else fail "config round trip differs"; fi
+"$bin" train --config "$tmp/run/config.ini" --run-dir "$tmp/run3" --seed 4 > /dev/null 2>&1
+cut -d, -f1-4 "$tmp/run/results.csv" | cmp -s - <(cut -d, -f1-4 "$tmp/run3/results.csv") \
+    && fail "flag --seed did not override the config file" || pass "flags override the config file"
+
+# --- errors: exit 2, one line naming the bad value, no run folder left behind
+expect_error "unknown env" "NoSuchEnv" rollout --env NoSuchEnv --episodes 1
+expect_error "unknown env lists choices" "Pendulum" train --algo random --env NoSuchEnv --run-dir "$tmp/e1"
+expect_error "unknown algo" "no-such-algo" train --algo no-such-algo --env Pendulum --run-dir "$tmp/e2"
+expect_error "unknown algo lists choices" "random" train --algo no-such-algo --env Pendulum
+expect_error "negative steps" "-5" train --algo random --env Pendulum --steps -5 --run-dir "$tmp/e3"
+expect_error "zero eval-episodes" "eval-episodes" train --algo random --env Pendulum --eval-episodes 0 --run-dir "$tmp/e4"
+expect_error "non-numeric steps" "abc" train --algo random --env Pendulum --steps abc --run-dir "$tmp/e5"
+expect_error "bad const policy" "abc" rollout --env Pendulum --policy const:abc
+expect_error "unknown policy" "wiggle" rollout --env Pendulum --policy wiggle
+expect_error "zero episodes" "episodes" rollout --env Pendulum --episodes 0
+expect_error "missing config file" "nope.ini" train --algo random --env Pendulum --config "$tmp/nope.ini" --run-dir "$tmp/e6"
+expect_error "missing actions file" "missing.csv" replay --env Pendulum --qpos=0 --actions "$tmp/missing.csv"
+expect_error "time scale on Pendulum" "time-scale" train --algo random --env Pendulum --time-scale 2 --run-dir "$tmp/e7"
+expect_error "run dir not empty" "not empty" train --algo random --env Pendulum --run-dir "$tmp/run"
+for d in e1 e2 e3 e4 e5 e6 e7; do [ -e "$tmp/$d" ] && fail "error run left folder $d"; done
+pass "no run folder left by failed runs"
+
+# --- help
+"$bin" --help | grep -q "train" && pass "--help lists subcommands" || fail "--help"
+"$bin" train --algo random --env Pendulum --help | grep -q -- "--eval-every" && pass "train --help shows flags" || fail "train --help"
+
+echo "$fails failure(s)"
+[ $fails -eq 0 ]
