@@ -39,7 +39,7 @@ const std::set<std::string> kIgnoredTopLevel = {"option", "size",   "custom",   
 
 class Parser {
   public:
-    Parser(std::string file) : file_(std::move(file)) {}
+    explicit Parser(std::string file) : file_(std::move(file)) {}
 
     RobotModel parse(const std::string& xml) {
         tinyxml2::XMLDocument doc;
