@@ -1,0 +1,380 @@
+// PPO-clip, top to bottom: options, networks, acting, the rollout buffer, GAE, the losses, the
+// epoch loop with its KL early stop, checkpoints. Equation numbers refer to Schulman et al. 2017
+// (PPO) and 2016 (GAE).
+#include "baselines/ppo/ppo.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+
+#include "acerac/core/strings.h"
+
+namespace acerac::baselines {
+
+// ---------------------------------------------------------------------------------------------
+// Options
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+[[noreturn]] void bad_flag(const char* name, const std::string& value, const std::string& rule) {
+    throw std::invalid_argument("--" + kebab(name) + " " + rule + " (got " + value + ")");
+}
+void require_positive(const char* name, double v) {
+    if (!(v > 0)) bad_flag(name, format_double(v), "must be > 0");
+}
+void require_non_negative(const char* name, double v) {
+    if (!(v >= 0)) bad_flag(name, format_double(v), "must be >= 0");
+}
+void require_unit(const char* name, double v) {
+    if (!(v >= 0 && v <= 1)) bad_flag(name, format_double(v), "must be in [0, 1]");
+}
+void require_at_least(const char* name, int64_t v, int64_t min) {
+    if (v < min) bad_flag(name, std::to_string(v), "must be >= " + std::to_string(min));
+}
+
+}  // namespace
+
+void PpoOptions::validate() const {
+    require_unit("gamma", gamma_);
+    require_unit("gae_lambda", gae_lambda_);
+    require_positive("lr", lr_);
+    require_at_least("horizon", horizon_, 1);
+    require_at_least("minibatch_size", minibatch_size_, 1);
+    if (minibatch_size_ > horizon_) {
+        bad_flag("minibatch_size", std::to_string(minibatch_size_),
+                 "must be <= --horizon " + std::to_string(horizon_));
+    }
+    require_at_least("epochs", epochs_, 1);
+    require_positive("clip", clip_);
+    require_positive("vf_clip", vf_clip_);
+    require_non_negative("target_kl", target_kl_);
+    require_non_negative("vf_coef", vf_coef_);
+    require_non_negative("ent_coef", ent_coef_);
+    require_non_negative("max_grad_norm", max_grad_norm_);
+    if (!std::isfinite(init_log_std_)) {
+        bad_flag("init_log_std", format_double(init_log_std_), "must be finite");
+    }
+    if (hidden_.empty()) bad_flag("hidden", "empty", "needs at least one layer");
+    for (int64_t h : hidden_) require_at_least("hidden", h, 1);
+    if (activation_ != "relu" && activation_ != "tanh") {
+        bad_flag("activation", "'" + activation_ + "'", "must be relu or tanh");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// GAE and the losses
+// ---------------------------------------------------------------------------------------------
+
+namespace ppo {
+
+torch::Tensor compute_gae(const torch::Tensor& rewards, const torch::Tensor& values,
+                          const torch::Tensor& next_values, const torch::Tensor& terminated,
+                          const torch::Tensor& ended, double gamma, double lambda) {
+    // The backward recursion in double on plain loops: T small steps of [N] tensor ops would
+    // cost far more than the arithmetic.
+    auto as_double = [](const torch::Tensor& t) { return t.to(torch::kFloat64).contiguous(); };
+    const torch::Tensor r = as_double(rewards), v = as_double(values), nv = as_double(next_values),
+                        term = as_double(terminated), end = as_double(ended);
+    if (r.dim() != 2 || v.sizes() != r.sizes() || nv.sizes() != r.sizes() ||
+        term.sizes() != r.sizes() || end.sizes() != r.sizes()) {
+        throw std::invalid_argument("compute_gae: all inputs must be [T, N] of one shape");
+    }
+    const int64_t T = r.size(0), N = r.size(1);
+    torch::Tensor adv = torch::zeros({T, N}, torch::kFloat64);
+    auto R = r.accessor<double, 2>(), V = v.accessor<double, 2>(), NV = nv.accessor<double, 2>(),
+         TERM = term.accessor<double, 2>(), END = end.accessor<double, 2>();
+    auto A = adv.accessor<double, 2>();
+    for (int64_t n = 0; n < N; ++n) {
+        double next_adv = 0.0;  // A_T: nothing is known past the horizon
+        for (int64_t t = T - 1; t >= 0; --t) {
+            const double delta = R[t][n] + gamma * (1.0 - TERM[t][n]) * NV[t][n] - V[t][n];
+            next_adv = delta + gamma * lambda * (1.0 - END[t][n]) * next_adv;
+            A[t][n] = next_adv;
+        }
+    }
+    return adv.to(rewards.scalar_type());
+}
+
+torch::Tensor clipped_policy_loss(const torch::Tensor& ratio, const torch::Tensor& advantages,
+                                  double clip) {
+    torch::Tensor unclipped = ratio * advantages;
+    torch::Tensor clipped = torch::clamp(ratio, 1.0 - clip, 1.0 + clip) * advantages;
+    return -torch::min(unclipped, clipped).mean();
+}
+
+torch::Tensor clipped_value_loss(const torch::Tensor& values, const torch::Tensor& old_values,
+                                 const torch::Tensor& returns, double clip) {
+    torch::Tensor clipped = old_values + torch::clamp(values - old_values, -clip, clip);
+    return torch::max((values - returns).pow(2), (clipped - returns).pow(2)).mean();
+}
+
+torch::Tensor approx_kl(const torch::Tensor& log_ratio) {
+    return (torch::exp(log_ratio) - 1.0 - log_ratio).mean();
+}
+
+torch::Tensor gaussian_log_prob(const torch::Tensor& mean, const torch::Tensor& log_std,
+                                const torch::Tensor& action) {
+    const double log_sqrt_2pi = 0.5 * std::log(2.0 * M_PI);
+    torch::Tensor z = (action - mean) * torch::exp(-log_std);
+    return (-0.5 * z.pow(2) - log_std - log_sqrt_2pi).sum(-1);
+}
+
+}  // namespace ppo
+
+// ---------------------------------------------------------------------------------------------
+// Agent: networks (RLlib's fully connected model: normc 1.0 hidden layers, 0.01 output layers,
+// separate policy and value networks) and the state-independent log-std
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// LibTorch's initialisers draw from the global CPU generator: seeding it from the agent's seed
+// for construction makes the networks a function of that seed, and restoring it afterwards leaves
+// the caller's stream untouched.
+class ScopedGlobalSeed {
+  public:
+    explicit ScopedGlobalSeed(uint64_t seed) : gen_(at::detail::getDefaultCPUGenerator()) {
+        std::lock_guard<std::mutex> lock(gen_.mutex());
+        saved_ = gen_.get_state();
+        gen_.set_current_seed(seed);
+    }
+    ~ScopedGlobalSeed() {
+        std::lock_guard<std::mutex> lock(gen_.mutex());
+        gen_.set_state(saved_);
+    }
+
+  private:
+    at::Generator gen_;
+    torch::Tensor saved_;
+};
+
+MlpOptions mlp_options(int64_t in, int64_t out, const PpoOptions& options) {
+    MlpOptions m;
+    m.in = in;
+    m.out = out;
+    m.hidden = options.hidden();
+    m.activation = parse_activation(options.activation());
+    m.normc_scale = 1.0;
+    m.output_normc_scale = 0.01;  // near-zero initial mean and value: no early bias
+    return m;
+}
+
+constexpr uint64_t kNoiseStream = 0xD1B54A32D192ED03ULL;
+
+}  // namespace
+
+ReplayStorage PpoAgent::empty_rollout() const {
+    return ReplayStorage(rows_, num_envs_,
+                         {{"obs", {obs_dim_}, torch::kFloat32},
+                          {"action", {act_dim_}, torch::kFloat32},
+                          {"reward", {}, torch::kFloat32},
+                          {"next_obs", {obs_dim_}, torch::kFloat32},
+                          {"terminated", {}, torch::kBool},
+                          {"truncated", {}, torch::kBool}});
+}
+
+namespace {
+int64_t rollout_rows(const PpoOptions& options, int num_envs) {
+    options.validate();
+    if (options.horizon() % num_envs != 0) {
+        throw std::invalid_argument("--horizon " + std::to_string(options.horizon()) +
+                                    " must be a multiple of --num-envs " +
+                                    std::to_string(num_envs));
+    }
+    return options.horizon() / num_envs;
+}
+}  // namespace
+
+PpoAgent::PpoAgent(const AgentContext& context, const PpoOptions& options)
+    : options_(options),
+      obs_dim_(context.spec.obs_dim),
+      act_dim_(context.spec.act_dim),
+      num_envs_(context.num_envs),
+      rows_(rollout_rows(options, context.num_envs)),
+      rollout_(empty_rollout()),
+      generator_(at::detail::createCPUGenerator(context.seed ^ kNoiseStream)) {
+    {
+        ScopedGlobalSeed seeded(context.seed);
+        policy_ = Mlp(mlp_options(obs_dim_, act_dim_, options_));
+        value_ = Mlp(mlp_options(obs_dim_, 1, options_));
+    }
+    log_std_ = torch::full({act_dim_}, options_.init_log_std()).set_requires_grad(true);
+    std::vector<torch::Tensor> params = policy_->parameters();
+    for (auto& p : value_->parameters()) params.push_back(p);
+    params.push_back(log_std_);
+    optimizer_ =
+        std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(options_.lr()));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Acting and the rollout: old log-probabilities and values are computed in one batch at update
+// time (the policy does not change during a rollout), so acting costs one small forward pass.
+// ---------------------------------------------------------------------------------------------
+
+torch::Tensor PpoAgent::act(const torch::Tensor& obs, const torch::Tensor&, ActMode mode) {
+    torch::NoGradGuard no_grad;
+    torch::Tensor mean = policy_->forward(obs.to(torch::kFloat32));
+    if (mode == ActMode::kDeterministic) return mean;
+    // Unclipped Gaussian samples: the env clips, and the stored action keeps the density exact.
+    return mean + torch::exp(log_std_) * torch::randn(mean.sizes(), generator_, torch::kFloat32);
+}
+
+void PpoAgent::observe(const StepBatch& batch) {
+    rollout_.add({{"obs", batch.obs},
+                  {"action", batch.action},
+                  {"reward", batch.reward},
+                  {"next_obs", batch.next_obs},
+                  {"terminated", batch.terminated},
+                  {"truncated", batch.truncated}});
+    env_steps_ += num_envs_;
+}
+
+bool PpoAgent::ready_to_update() const { return rollout_.size() == rows_; }
+
+// ---------------------------------------------------------------------------------------------
+// Update: GAE over the rollout, then epochs of shuffled minibatches until the KL budget is spent
+// ---------------------------------------------------------------------------------------------
+
+Metrics PpoAgent::update() {
+    const int64_t B = rows_ * num_envs_;
+    const torch::Tensor obs = rollout_.field("obs").reshape({B, obs_dim_});
+    const torch::Tensor actions = rollout_.field("action").reshape({B, act_dim_});
+    const torch::Tensor terminated = rollout_.field("terminated").to(torch::kFloat32);
+    const torch::Tensor ended =
+        torch::logical_or(rollout_.field("terminated"), rollout_.field("truncated"))
+            .to(torch::kFloat32);
+
+    torch::Tensor old_log_prob, old_values, advantages, returns;
+    {
+        torch::NoGradGuard no_grad;
+        old_log_prob = ppo::gaussian_log_prob(policy_->forward(obs), log_std_, actions);
+        old_values = value_->forward(obs).reshape({rows_, num_envs_});
+        // V(s'_t) for every step: equal to V(s_{t+1}) inside an episode, the bootstrap value of
+        // the final observation at truncations, and the horizon's last bootstrap.
+        torch::Tensor next_values =
+            value_->forward(rollout_.field("next_obs").reshape({B, obs_dim_}))
+                .reshape({rows_, num_envs_});
+        advantages = ppo::compute_gae(rollout_.field("reward"), old_values, next_values, terminated,
+                                      ended, options_.gamma(), options_.gae_lambda())
+                         .reshape({B});
+        old_values = old_values.reshape({B});
+        returns = advantages + old_values;
+    }
+
+    double policy_loss_sum = 0, value_loss_sum = 0, clip_frac_sum = 0, last_kl = 0;
+    int64_t minibatches = 0;
+    bool stopped = false;
+    for (int64_t epoch = 0; epoch < options_.epochs() && !stopped; ++epoch) {
+        torch::Tensor perm =
+            torch::randperm(B, generator_, torch::TensorOptions().dtype(torch::kInt64));
+        for (int64_t start = 0; start < B; start += options_.minibatch_size()) {
+            const torch::Tensor idx =
+                perm.narrow(0, start, std::min(options_.minibatch_size(), B - start));
+            const torch::Tensor mb_obs = obs.index({idx});
+            torch::Tensor log_prob =
+                ppo::gaussian_log_prob(policy_->forward(mb_obs), log_std_, actions.index({idx}));
+            torch::Tensor log_ratio = log_prob - old_log_prob.index({idx});
+            // Early stop (the appendix's target KL): once this minibatch's policy has drifted
+            // past the budget, no further step is taken on this rollout.
+            last_kl = ppo::approx_kl(log_ratio.detach()).item<double>();
+            if (options_.target_kl() > 0 && last_kl > options_.target_kl()) {
+                stopped = true;
+                break;
+            }
+            torch::Tensor adv = advantages.index({idx});
+            if (options_.normalize_advantages() && adv.size(0) > 1) {
+                adv = (adv - adv.mean()) / (adv.std() + 1e-8);
+            }
+            torch::Tensor ratio = torch::exp(log_ratio);
+            torch::Tensor policy_loss = ppo::clipped_policy_loss(ratio, adv, options_.clip());
+            torch::Tensor value_loss =
+                ppo::clipped_value_loss(value_->forward(mb_obs).squeeze(1), old_values.index({idx}),
+                                        returns.index({idx}), options_.vf_clip());
+            // Entropy of a diagonal Gaussian, the same for every state (state-independent std).
+            torch::Tensor entropy = (log_std_ + 0.5 * (1.0 + std::log(2.0 * M_PI))).sum();
+            torch::Tensor loss =
+                policy_loss + options_.vf_coef() * value_loss - options_.ent_coef() * entropy;
+            optimizer_->zero_grad();
+            loss.backward();
+            if (options_.max_grad_norm() > 0) {
+                torch::nn::utils::clip_grad_norm_(optimizer_->param_groups()[0].params(),
+                                                  options_.max_grad_norm());
+            }
+            optimizer_->step();
+
+            policy_loss_sum += policy_loss.item<double>();
+            value_loss_sum += value_loss.item<double>();
+            clip_frac_sum += ((ratio.detach() - 1.0).abs() > options_.clip())
+                                 .to(torch::kFloat32)
+                                 .mean()
+                                 .item<double>();
+            ++minibatches;
+        }
+    }
+    rollout_ = empty_rollout();
+    ++updates_;
+
+    const double n = std::max<int64_t>(minibatches, 1);
+    const double var_returns = returns.var().item<double>();
+    Metrics m;
+    m.add("loss/policy", policy_loss_sum / n);
+    m.add("loss/value", value_loss_sum / n);
+    m.add("approx_kl", last_kl);
+    m.add("clip_fraction", clip_frac_sum / n);
+    m.add("minibatches", static_cast<double>(minibatches));
+    m.add("std_mean", torch::exp(log_std_).mean().item<double>());
+    m.add("explained_variance",
+          var_returns > 0 ? 1.0 - (returns - old_values).var().item<double>() / var_returns : 0.0);
+    return m;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Checkpoints: networks, log-std, optimiser, the partial rollout, generator, counters
+// ---------------------------------------------------------------------------------------------
+
+void PpoAgent::save(torch::serialize::OutputArchive& archive) const {
+    auto write_sub = [&](const std::string& key, const auto& obj) {
+        torch::serialize::OutputArchive sub;
+        obj.save(sub);
+        archive.write(key, sub);
+    };
+    write_sub("policy", *policy_);
+    write_sub("value", *value_);
+    write_sub("optimizer", *optimizer_);
+    archive.write("log_std", log_std_.detach());
+    rollout_.save(archive, "rollout_");
+    archive.write("rng", generator_.get_state());
+    archive.write("counters", torch::tensor({env_steps_, updates_}));
+}
+
+void PpoAgent::load(torch::serialize::InputArchive& archive) {
+    auto read_sub = [&](const std::string& key, auto& obj) {
+        torch::serialize::InputArchive sub;
+        archive.read(key, sub);
+        obj.load(sub);
+    };
+    // A fresh tensor per read: InputArchive::read re-points a defined tensor's storage.
+    auto read = [&](const char* key) {
+        torch::Tensor t;
+        archive.read(key, t);
+        return t;
+    };
+    read_sub("policy", *policy_);
+    read_sub("value", *value_);
+    read_sub("optimizer", *optimizer_);
+    {
+        torch::NoGradGuard no_grad;
+        log_std_.copy_(read("log_std"));  // in place: the optimiser holds this tensor
+    }
+    rollout_ = empty_rollout();
+    rollout_.load(archive, "rollout_");
+    generator_.set_state(read("rng"));
+    torch::Tensor counters = read("counters");
+    env_steps_ = counters[0].item<int64_t>();
+    updates_ = counters[1].item<int64_t>();
+}
+
+}  // namespace acerac::baselines

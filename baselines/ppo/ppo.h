@@ -1,0 +1,129 @@
+// Proximal Policy Optimisation, clip variant (Schulman et al. 2017, arXiv 1707.06347), with
+// generalised advantage estimation (Schulman et al. 2016, arXiv 1506.02438). Defaults are the
+// ACERAC paper's appendix table "PPO hyperparameters"; the value clipping and the losses follow
+// RLlib's PPO, which produced the paper's PPO curves.
+#pragma once
+
+#include <torch/arg.h>
+#include <torch/optim/adam.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "acerac/core/agent.h"
+#include "acerac/core/mlp.h"
+#include "acerac/core/replay.h"
+
+namespace acerac::baselines {
+
+struct PpoOptions {
+    TORCH_ARG(double, gamma) = 0.99;               // appendix: all algorithms
+    TORCH_ARG(double, gae_lambda) = 0.95;          // appendix: GAE parameter
+    TORCH_ARG(double, lr) = 3e-4;                  // appendix: step-size
+    TORCH_ARG(int64_t, horizon) = 2048;            // appendix: horizon (env steps per update)
+    TORCH_ARG(int64_t, minibatch_size) = 64;       // appendix: minibatch size
+    TORCH_ARG(int64_t, epochs) = 10;               // appendix: number of epochs
+    TORCH_ARG(double, clip) = 0.2;                 // appendix: policy clipping coefficient
+    TORCH_ARG(double, vf_clip) = 10.0;             // appendix: value function clipping coefficient
+    TORCH_ARG(double, target_kl) = 0.01;           // appendix: target KL (0 disables early stop)
+    TORCH_ARG(double, vf_coef) = 1.0;              // RLlib vf_loss_coeff
+    TORCH_ARG(double, ent_coef) = 0.0;             // RLlib entropy_coeff
+    TORCH_ARG(double, init_log_std) = 0.0;         // state-independent log-std at the start
+    TORCH_ARG(double, max_grad_norm) = 0.0;        // global gradient-norm clip, 0 = off (RLlib)
+    TORCH_ARG(bool, normalize_advantages) = true;  // per minibatch
+    TORCH_ARG(std::vector<int64_t>, hidden) = std::vector<int64_t>{256, 256};  // paper: 256-256
+    TORCH_ARG(std::string, activation) = "tanh";  // RLlib's fully connected default
+
+  public:  // TORCH_ARG leaves the section private
+    template <typename F>
+    void for_each_field(F&& f) {
+        f("gamma", gamma_, "discount factor");
+        f("gae_lambda", gae_lambda_, "GAE lambda (paper: 0.95)");
+        f("lr", lr_, "Adam step-size (paper: 3e-4)");
+        f("horizon", horizon_, "environment steps per update, all envs together (paper: 2048)");
+        f("minibatch_size", minibatch_size_, "minibatch size (paper: 64)");
+        f("epochs", epochs_, "passes over each rollout (paper: 10)");
+        f("clip", clip_, "policy ratio clipping coefficient (paper: 0.2)");
+        f("vf_clip", vf_clip_, "value prediction clipping around the old value (paper: 10)");
+        f("target_kl", target_kl_,
+          "stop the epochs when a minibatch's approximate KL exceeds this (paper: 0.01; 0 = off)");
+        f("vf_coef", vf_coef_, "weight of the value loss");
+        f("ent_coef", ent_coef_, "weight of the entropy bonus");
+        f("init_log_std", init_log_std_, "initial state-independent log standard deviation");
+        f("max_grad_norm", max_grad_norm_, "clip the global gradient norm to this (0 = off)");
+        f("normalize_advantages", normalize_advantages_,
+          "standardise advantages in each minibatch");
+        f("hidden", hidden_, "hidden layer sizes of policy and value networks (paper: 256,256)");
+        f("activation", activation_, "hidden activation: tanh or relu");
+    }
+    void validate() const;
+};
+
+namespace ppo {
+
+// GAE (Schulman et al. 2016, eq. 16) over a rollout [T, N]:
+//   delta_t = r_t + gamma * (1 - terminated_t) * V(s'_t) - V(s_t)
+//   A_t = delta_t + gamma * lambda * (1 - ended_t) * A_{t+1},   A_T = 0 past the horizon,
+// where s'_t is the next observation (the true final one at episode ends), so a truncated step
+// bootstraps with V(final obs) while its episode still ends the recursion (ended = terminated or
+// truncated). The last row bootstraps with V(s'_{T-1}) as any other step.
+torch::Tensor compute_gae(const torch::Tensor& rewards, const torch::Tensor& values,
+                          const torch::Tensor& next_values, const torch::Tensor& terminated,
+                          const torch::Tensor& ended, double gamma, double lambda);
+
+// Clipped surrogate (Schulman et al. 2017, eq. 7), as a loss to minimise:
+// -mean(min(ratio * A, clip(ratio, 1 - eps, 1 + eps) * A)).
+torch::Tensor clipped_policy_loss(const torch::Tensor& ratio, const torch::Tensor& advantages,
+                                  double clip);
+
+// RLlib's value loss: mean(max((V - R)^2, (V_old + clip(V - V_old, -c, c) - R)^2)).
+torch::Tensor clipped_value_loss(const torch::Tensor& values, const torch::Tensor& old_values,
+                                 const torch::Tensor& returns, double clip);
+
+// KL(old || new) estimated from samples of the old policy: mean((r - 1) - log r), r = p_new/p_old
+// (non-negative, unbiased; Schulman's "approximating KL divergence" note).
+torch::Tensor approx_kl(const torch::Tensor& log_ratio);
+
+// Diagonal Gaussian log-density summed over action dimensions, [B].
+torch::Tensor gaussian_log_prob(const torch::Tensor& mean, const torch::Tensor& log_std,
+                                const torch::Tensor& action);
+
+}  // namespace ppo
+
+class PpoAgent : public Agent {
+  public:
+    PpoAgent(const AgentContext& context, const PpoOptions& options);
+
+    torch::Tensor act(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                      ActMode mode) override;
+    void observe(const StepBatch& batch) override;
+    bool ready_to_update() const override;
+    Metrics update() override;
+    void save(torch::serialize::OutputArchive& archive) const override;
+    void load(torch::serialize::InputArchive& archive) override;
+
+    // For tests.
+    Mlp& policy() { return policy_; }
+    Mlp& value() { return value_; }
+    torch::Tensor& log_std() { return log_std_; }
+
+  private:
+    ReplayStorage empty_rollout() const;
+
+    PpoOptions options_;
+    int obs_dim_, act_dim_, num_envs_;
+    int64_t rows_;  // rollout rows: horizon / num_envs
+
+    Mlp policy_{nullptr}, value_{nullptr};
+    torch::Tensor log_std_;  // [act_dim], state-independent
+    std::unique_ptr<torch::optim::Adam> optimizer_;
+
+    ReplayStorage rollout_;
+    torch::Generator generator_;  // action noise and minibatch shuffles
+    int64_t env_steps_ = 0;
+    int64_t updates_ = 0;
+};
+
+}  // namespace acerac::baselines

@@ -1,0 +1,166 @@
+// Soft Actor-Critic (Haarnoja et al. 2018, "Soft Actor-Critic Algorithms and Applications",
+// arXiv 1812.05905): twin soft Q networks with Polyak-averaged targets, a tanh-squashed Gaussian
+// policy and an automatically tuned entropy temperature. Defaults are the ACERAC paper's appendix
+// table "SAC hyperparameters"; per-env values live in experiments/configs/sac/<Env>.ini.
+#pragma once
+
+#include <torch/arg.h>
+#include <torch/nn/modules/container/modulelist.h>
+#include <torch/optim/adam.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "acerac/core/agent.h"
+#include "acerac/core/mlp.h"
+#include "acerac/core/replay.h"
+
+namespace acerac::baselines {
+
+struct SacOptions {
+    TORCH_ARG(double, gamma) = 0.99;                 // appendix: all algorithms
+    TORCH_ARG(double, lr) = 3e-4;                    // appendix: 3e-4 (Hopper 1e-4)
+    TORCH_ARG(int64_t, memory_size) = 1'000'000;     // appendix: replay buffer size 1e6
+    TORCH_ARG(int64_t, batch_size) = 256;            // appendix: minibatch 256
+    TORCH_ARG(double, tau) = 0.005;                  // appendix: target smoothing coefficient
+    TORCH_ARG(int64_t, target_update_interval) = 1;  // appendix: 1 (gradient steps per update)
+    TORCH_ARG(int64_t, gradient_steps) = 1;          // appendix: 1 per environment step
+    TORCH_ARG(int64_t, learning_starts) = 10'000;    // appendix: 1e4 Ant/HalfCheetah, 1e3 others
+    TORCH_ARG(double, reward_scale) = 1.0;           // appendix: Ant 1, HC 0.1, Hopper/W2D 30
+    TORCH_ARG(std::vector<int64_t>, hidden) = std::vector<int64_t>{256, 256};  // paper: 256-256
+    TORCH_ARG(std::string, activation) = "relu";       // Haarnoja et al.: ReLU hidden layers
+    TORCH_ARG(double, init_alpha) = 1.0;               // initial entropy temperature
+    TORCH_ARG(bool, auto_alpha) = true;                // learn alpha (eq. 18)
+    TORCH_ARG(double, target_entropy_per_dim) = -1.0;  // target entropy = this * dim(A)
+    TORCH_ARG(bool, uniform_warmup) = true;  // uniform random actions until learning starts
+
+  public:  // TORCH_ARG leaves the section private
+    template <typename F>
+    void for_each_field(F&& f) {
+        f("gamma", gamma_, "discount factor");
+        f("lr", lr_, "Adam step-size of actor, critics and temperature (paper: 3e-4)");
+        f("memory_size", memory_size_, "replay buffer size in transitions (paper: 1e6)");
+        f("batch_size", batch_size_, "minibatch size (paper: 256)");
+        f("tau", tau_, "target network smoothing coefficient (paper: 0.005)");
+        f("target_update_interval", target_update_interval_,
+          "gradient steps between target updates (paper: 1)");
+        f("gradient_steps", gradient_steps_, "gradient steps per environment step (paper: 1)");
+        f("learning_starts", learning_starts_, "environment steps before learning starts");
+        f("reward_scale", reward_scale_, "rewards are multiplied by this in the Q target");
+        f("hidden", hidden_, "hidden layer sizes of actor and critics (paper: 256,256)");
+        f("activation", activation_, "hidden activation: relu or tanh");
+        f("init_alpha", init_alpha_, "initial entropy temperature alpha");
+        f("auto_alpha", auto_alpha_, "tune alpha towards the target entropy");
+        f("target_entropy_per_dim", target_entropy_per_dim_,
+          "target entropy per action dimension (Haarnoja: -1, i.e. -dim(A))");
+        f("uniform_warmup", uniform_warmup_,
+          "act uniformly at random until learning starts (else sample the initial policy)");
+    }
+    void validate() const;
+};
+
+namespace sac {
+
+// A tanh-squashed Gaussian sample a = tanh(u), u = mean + exp(log_std) * noise, with its
+// log-density log pi(a|s) (summed over action dimensions, shape [B]).
+struct SquashedSample {
+    torch::Tensor action;    // [B, d] in (-1, 1)
+    torch::Tensor log_prob;  // [B]
+};
+
+// Haarnoja et al. 2018b, appendix C: log pi(a) = log N(u; mean, std) -
+// sum_i log(1 - tanh(u_i)^2), with the correction written as 2 (log 2 - u - softplus(-2u)),
+// which stays finite where tanh(u) rounds to +-1.
+torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& mean, const torch::Tensor& log_std,
+                                         const torch::Tensor& pre_tanh);
+SquashedSample squashed_gaussian_sample(const torch::Tensor& mean, const torch::Tensor& log_std,
+                                        const torch::Tensor& noise);
+
+// Soft Bellman target (eqs. 3 and 5, with the minimum of two target critics):
+// y = scale * r + gamma * (1 - terminated) * (min(Q1', Q2') - alpha * log pi(a'|s')).
+// Truncated steps are not terminated, so they bootstrap.
+torch::Tensor soft_q_target(const torch::Tensor& reward, const torch::Tensor& terminated,
+                            const torch::Tensor& next_q1, const torch::Tensor& next_q2,
+                            const torch::Tensor& next_log_prob, double alpha, double gamma,
+                            double reward_scale);
+
+// Policy objective (eq. 7): E[alpha * log pi(a|s) - min(Q1, Q2)(s, a)], a reparameterised.
+torch::Tensor actor_loss(const torch::Tensor& log_prob, const torch::Tensor& q1,
+                         const torch::Tensor& q2, double alpha);
+
+// Temperature objective (eq. 18) in log alpha: E[-log_alpha * (log pi + target_entropy)].
+torch::Tensor alpha_loss(const torch::Tensor& log_alpha, const torch::Tensor& log_prob,
+                         double target_entropy);
+
+// Polyak averaging target <- tau * online + (1 - tau) * target, parameter by parameter.
+void soft_update(torch::nn::Module& target, const torch::nn::Module& online, double tau);
+
+// Q(s, a) from one MLP over concat(s, a); output [B].
+class QNetworkImpl : public torch::nn::Module {
+  public:
+    QNetworkImpl(int obs_dim, int act_dim, const SacOptions& options);
+    torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& action);
+
+  private:
+    Mlp mlp_{nullptr};
+};
+TORCH_MODULE(QNetwork);
+
+// Gaussian policy head: MLP → (mean, log_std), log_std clamped to [-20, 2] (Haarnoja's code)
+// so the variance can neither vanish nor explode early in training.
+class ActorImpl : public torch::nn::Module {
+  public:
+    ActorImpl(int obs_dim, int act_dim, const SacOptions& options);
+    std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs);
+
+  private:
+    Mlp mlp_{nullptr};
+    int act_dim_;
+};
+TORCH_MODULE(Actor);
+
+}  // namespace sac
+
+class SacAgent : public Agent {
+  public:
+    SacAgent(const AgentContext& context, const SacOptions& options);
+
+    torch::Tensor act(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                      ActMode mode) override;
+    void observe(const StepBatch& batch) override;
+    bool ready_to_update() const override;
+    Metrics update() override;
+    void save(torch::serialize::OutputArchive& archive) const override;
+    void load(torch::serialize::InputArchive& archive) override;
+
+    // For tests.
+    sac::Actor& actor() { return actor_; }
+    sac::QNetwork& q1() { return q1_; }
+    sac::QNetwork& q1_target() { return q1_target_; }
+    double alpha() const;
+    int64_t env_steps() const { return env_steps_; }
+
+  private:
+    Metrics gradient_step();
+
+    SacOptions options_;
+    int act_dim_;
+    int num_envs_;
+    double target_entropy_;
+
+    sac::Actor actor_{nullptr};
+    sac::QNetwork q1_{nullptr}, q2_{nullptr}, q1_target_{nullptr}, q2_target_{nullptr};
+    torch::Tensor log_alpha_;
+    std::unique_ptr<torch::optim::Adam> actor_optimizer_, q_optimizer_, alpha_optimizer_;
+
+    ReplayStorage replay_;
+    mutable UniformSampler sampler_;  // mutable: its generator accessor is non-const
+    torch::Generator generator_;      // exploration noise and warm-up actions
+
+    int64_t env_steps_ = 0;       // transitions observed (all envs)
+    int64_t gradient_steps_ = 0;  // gradient steps taken
+};
+
+}  // namespace acerac::baselines

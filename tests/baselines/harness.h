@@ -1,0 +1,140 @@
+// Shared checks for every baseline agent: the training loop in miniature, checkpoint round trips,
+// seeded determinism and learning Pendulum.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <catch2/catch.hpp>
+#include <sstream>
+#include <vector>
+
+#include "acerac/core/agent.h"
+#include "acerac/core/env_registry.h"
+#include "acerac/core/trainer.h"
+#include "acerac/core/vec_env.h"
+#include "experiments/registrations.h"
+
+namespace acerac::testing {
+
+inline std::unique_ptr<VecEnv> pendulum(int num_envs, uint64_t seed) {
+    register_builtin();
+    auto env = make_vec_env("Pendulum", {}, num_envs, 1);
+    env->reset(seed);
+    return env;
+}
+
+inline AgentContext pendulum_context(int num_envs, uint64_t seed) {
+    register_builtin();
+    auto env = env_registry().get("Pendulum").make({});
+    return AgentContext{env->spec(), num_envs, seed};
+}
+
+// One iteration of Trainer::run's loop; returns the explored actions.
+inline torch::Tensor loop_step(Agent& agent, VecEnv& env, Metrics* metrics = nullptr) {
+    torch::Tensor a = agent.act(env.obs(), env.episode_start(), ActMode::kExplore).clone();
+    agent.observe(env.step(a));
+    if (agent.ready_to_update()) {
+        Metrics m = agent.update();
+        if (metrics) *metrics = m;
+    }
+    return a;
+}
+
+// Serialises `from` and loads it into `to` through a byte stream, as a checkpoint file would.
+inline void copy_through_archive(const Agent& from, Agent& to) {
+    torch::serialize::OutputArchive out;
+    from.save(out);
+    std::ostringstream bytes;
+    out.save_to(bytes);
+    std::istringstream in_bytes(bytes.str());
+    torch::serialize::InputArchive in;
+    in.load_from(in_bytes);
+    to.load(in);
+}
+
+// Trains an agent, copies it through a checkpoint into an agent built with another seed, then
+// drives both with the same observations: every explored and deterministic action and every
+// update must agree bit for bit.
+template <typename AgentT, typename Options>
+void check_round_trip(const Options& options, int warm_steps, int compare_steps) {
+    auto env = pendulum(1, 11);
+    AgentT a(pendulum_context(1, 1), options);
+    for (int t = 0; t < warm_steps; ++t) loop_step(a, *env);
+    AgentT b(pendulum_context(1, 2), options);
+    {
+        torch::NoGradGuard no_grad;
+        auto probe = torch::randn({4, env->spec().obs_dim});
+        auto start = torch::zeros({4}, torch::kBool);
+        REQUIRE_FALSE(torch::equal(a.act(probe, start, ActMode::kDeterministic),
+                                   b.act(probe, start, ActMode::kDeterministic)));
+    }
+    copy_through_archive(a, b);
+    for (int t = 0; t < compare_steps; ++t) {
+        torch::Tensor obs = env->obs().clone(), start = env->episode_start().clone();
+        REQUIRE(torch::equal(a.act(obs, start, ActMode::kDeterministic),
+                             b.act(obs, start, ActMode::kDeterministic)));
+        torch::Tensor xa = a.act(obs, start, ActMode::kExplore).clone();
+        torch::Tensor xb = b.act(obs, start, ActMode::kExplore).clone();
+        REQUIRE(torch::equal(xa, xb));
+        const StepBatch& batch = env->step(xa);
+        a.observe(batch);
+        b.observe(batch);
+        REQUIRE(a.ready_to_update() == b.ready_to_update());
+        if (a.ready_to_update()) {
+            Metrics ma = a.update(), mb = b.update();
+            REQUIRE(ma.values == mb.values);
+        }
+    }
+}
+
+// Two agents and two envs from the same seed give identical actions and metrics; a third agent
+// with another seed differs (so the check can fail).
+template <typename AgentT, typename Options>
+void check_determinism(const Options& options, int steps, int num_envs = 2) {
+    auto run = [&](uint64_t seed) {
+        auto env = pendulum(num_envs, seed);
+        AgentT agent(pendulum_context(num_envs, seed), options);
+        std::vector<torch::Tensor> actions;
+        std::vector<Metrics> metrics;
+        for (int t = 0; t < steps; t += num_envs) {
+            Metrics m;
+            actions.push_back(loop_step(agent, *env, &m));
+            metrics.push_back(m);
+        }
+        return std::make_pair(actions, metrics);
+    };
+    auto [a1, m1] = run(5);
+    auto [a2, m2] = run(5);
+    auto [a3, m3] = run(6);
+    REQUIRE(a1.size() == a2.size());
+    bool any_update = false;
+    for (size_t t = 0; t < a1.size(); ++t) {
+        REQUIRE(torch::equal(a1[t], a2[t]));
+        REQUIRE(m1[t].values == m2[t].values);
+        any_update = any_update || !m1[t].empty();
+    }
+    REQUIRE(any_update);
+    REQUIRE_FALSE(torch::equal(torch::stack(a1), torch::stack(a3)));
+}
+
+struct LearnResult {
+    double initial_return = 0;
+    double final_return = 0;
+    int64_t steps = 0;
+};
+
+// Trains on Pendulum for `steps` env steps and evaluates 10 deterministic episodes before and
+// after (Pendulum-v1: about -1200 for a random or untrained policy, about -150 to -200 solved).
+template <typename AgentT, typename Options>
+LearnResult learn_pendulum(const Options& options, int64_t steps, int num_envs, uint64_t seed) {
+    auto env = pendulum(num_envs, seed);
+    auto eval_env = pendulum(10, seed + 1000);
+    AgentT agent(pendulum_context(num_envs, seed), options);
+    LearnResult r;
+    r.initial_return = evaluate(agent, *eval_env, 10, seed + 1000).return_mean;
+    for (r.steps = 0; r.steps < steps; r.steps += num_envs) loop_step(agent, *env);
+    r.final_return = evaluate(agent, *eval_env, 10, seed + 2000).return_mean;
+    return r;
+}
+
+}  // namespace acerac::testing

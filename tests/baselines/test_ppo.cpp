@@ -1,0 +1,188 @@
+// PPO: GAE against hand computations and analytic limits, the clipped losses, the KL early stop,
+// checkpoints, determinism and learning Pendulum.
+#include <torch/torch.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "baselines/ppo/ppo.h"
+#include "tests/baselines/harness.h"
+
+namespace ppo = acerac::baselines::ppo;
+using acerac::baselines::PpoAgent;
+using acerac::baselines::PpoOptions;
+
+namespace {
+
+torch::Tensor column(std::vector<double> v) {
+    return torch::tensor(v, torch::kFloat64).unsqueeze(1);
+}
+
+// Pendulum settings (not the paper's MuJoCo/Bullet ones), documented per value: short discount
+// and larger steps as in rl-baselines3-zoo's tuned Pendulum-v1 PPO (gamma 0.9, lr 1e-3, 4 envs,
+// 1024 steps each); the paper's clip, epochs, minibatch, GAE lambda and value clip are kept.
+PpoOptions pendulum_options() {
+    PpoOptions o;
+    o.gamma(0.9).lr(1e-3).horizon(4096);
+    return o;
+}
+
+}  // namespace
+
+TEST_CASE("PPO GAE matches a hand-computed trajectory", "[ppo][gae]") {
+    // Three envs, three steps, gamma 0.9, lambda 0.8 (gamma * lambda = 0.72).
+    // Env 0: no episode end.      delta = (1.4, 2.35, 3.3);  A2 = 3.3, A1 = 2.35 + 0.72 * 3.3,
+    //                              A0 = 1.4 + 0.72 * A1.
+    // Env 1: truncated after t=1 with V(final obs) = 10: delta1 = 2 + 0.9 * 10 - 1 = 10, the
+    //        recursion stops there: A1 = 10, A0 = 1.4 + 0.72 * 10.
+    // Env 2: terminated after t=1: delta1 = 2 - 1 = 1, A1 = 1, A0 = 1.4 + 0.72.
+    auto r = torch::tensor({{1.0, 1.0, 1.0}, {2.0, 2.0, 2.0}, {3.0, 3.0, 3.0}}, torch::kFloat64);
+    auto v = torch::tensor({{0.5, 0.5, 0.5}, {1.0, 1.0, 1.0}, {1.5, 1.5, 1.5}}, torch::kFloat64);
+    auto nv = torch::tensor({{1.0, 1.0, 1.0}, {1.5, 10.0, 10.0}, {2.0, 2.0, 2.0}}, torch::kFloat64);
+    auto term = torch::tensor({{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, {0.0, 0.0, 0.0}}, torch::kFloat64);
+    auto ended =
+        torch::tensor({{0.0, 0.0, 0.0}, {0.0, 1.0, 1.0}, {0.0, 0.0, 0.0}}, torch::kFloat64);
+    auto a = ppo::compute_gae(r, v, nv, term, ended, 0.9, 0.8);
+    const double a1 = 2.35 + 0.72 * 3.3;
+    const double expected[3][3] = {
+        {1.4 + 0.72 * a1, 1.4 + 0.72 * 10, 1.4 + 0.72}, {a1, 10, 1}, {3.3, 3.3, 3.3}};
+    for (int t = 0; t < 3; ++t)
+        for (int n = 0; n < 3; ++n) CHECK(a[t][n].item<double>() == Approx(expected[t][n]));
+}
+
+TEST_CASE("PPO GAE infinite horizon: truncation only converges to the analytic value",
+          "[ppo][gae]") {
+    const double gamma = 0.99, v_star = 1.0 / (1.0 - gamma);  // value of reward 1 forever
+    SECTION("no episode end: A_0 -> 1 / (1 - gamma) as the horizon grows (lambda 1, V = 0)") {
+        const int T = 3000;
+        auto zeros = torch::zeros({T, 1}, torch::kFloat64);
+        auto a = ppo::compute_gae(torch::ones({T, 1}, torch::kFloat64), zeros, zeros, zeros, zeros,
+                                  gamma, 1.0);
+        CHECK(a[0][0].item<double>() == Approx(v_star).epsilon(1e-9));
+        CHECK(a[T - 1][0].item<double>() == Approx(1.0));
+    }
+    SECTION("time limits every 200 steps, V = 0 but V(final obs) = 1 / (1 - gamma)") {
+        // With lambda 1, the estimate at any step is sum_{k<n} gamma^k + gamma^n v* = v*
+        // whatever the n steps left: exact only if the truncation bootstraps and cuts the sum.
+        const int T = 1000;
+        auto zeros = torch::zeros({T, 1}, torch::kFloat64);
+        auto ended = torch::zeros({T, 1}, torch::kFloat64);
+        auto nv = torch::zeros({T, 1}, torch::kFloat64);
+        for (int t = 199; t < T; t += 200) ended[t][0] = 1.0, nv[t][0] = v_star;
+        nv[T - 1][0] = v_star;  // the horizon's own bootstrap
+        auto a = ppo::compute_gae(torch::ones({T, 1}, torch::kFloat64), zeros, nv, zeros, ended,
+                                  gamma, 1.0);
+        for (int t = 0; t < T; ++t) REQUIRE(a[t][0].item<double>() == Approx(v_star).epsilon(1e-9));
+    }
+    SECTION("V = v* everywhere: every advantage is zero, also at truncations (lambda 0.95)") {
+        const int T = 600;
+        auto v = torch::full({T, 1}, v_star, torch::kFloat64);
+        auto zeros = torch::zeros({T, 1}, torch::kFloat64);
+        auto ended = torch::zeros({T, 1}, torch::kFloat64);
+        for (int t = 199; t < T; t += 200) ended[t][0] = 1.0;
+        auto a =
+            ppo::compute_gae(torch::ones({T, 1}, torch::kFloat64), v, v, zeros, ended, gamma, 0.95);
+        CHECK(a.abs().max().item<double>() < 1e-9);
+    }
+}
+
+TEST_CASE("PPO GAE terminated episodes: no bootstrap past the terminal state", "[ppo][gae]") {
+    // Terminal every 200 steps with V = 0 and lambda 1: A_t = (1 - gamma^n) / (1 - gamma) with n
+    // the steps left in the episode, whatever value the final observation is given.
+    const double gamma = 0.99;
+    const int T = 600;
+    auto zeros = torch::zeros({T, 1}, torch::kFloat64);
+    auto ended = torch::zeros({T, 1}, torch::kFloat64);
+    auto nv = torch::zeros({T, 1}, torch::kFloat64);
+    for (int t = 199; t < T; t += 200) ended[t][0] = 1.0, nv[t][0] = 1234.0;
+    auto a =
+        ppo::compute_gae(torch::ones({T, 1}, torch::kFloat64), zeros, nv, ended, ended, gamma, 1.0);
+    for (int t = 0; t < T; ++t) {
+        const int n = 200 - t % 200;
+        REQUIRE(a[t][0].item<double>() == Approx((1 - std::pow(gamma, n)) / (1 - gamma)));
+    }
+}
+
+TEST_CASE("PPO clipped objective and value loss match hand computations", "[ppo]") {
+    // clip 0.2: terms min(rA, clip(r)A) = 0.5, min(1.5, 1.2) = 1.2, -1.1, min(-0.7, -0.8) = -0.8
+    auto ratio = torch::tensor({0.5, 1.5, 1.1, 0.7}, torch::kFloat64).set_requires_grad(true);
+    auto adv = torch::tensor({1.0, 1.0, -1.0, -1.0}, torch::kFloat64);
+    auto loss = ppo::clipped_policy_loss(ratio, adv, 0.2);
+    CHECK(loss.item<double>() == Approx(-(0.5 + 1.2 - 1.1 - 0.8) / 4));
+    loss.backward();
+    // Clipped terms pass no gradient; the others pass -A / 4.
+    auto g = ratio.grad();
+    CHECK(g[0].item<double>() == Approx(-0.25));
+    CHECK(g[1].item<double>() == 0.0);
+    CHECK(g[2].item<double>() == Approx(0.25));
+    CHECK(g[3].item<double>() == 0.0);
+
+    // Value clip 10 around V_old = 0: (1-2)^2 = 1 vs clipped 1; (20-0)^2 = 400 vs 10^2 = 100;
+    // (-15+20)^2 = 25 vs (-10+20)^2 = 100: the larger of the two is kept.
+    auto vl = ppo::clipped_value_loss(torch::tensor({1.0, 20.0, -15.0}, torch::kFloat64),
+                                      torch::zeros({3}, torch::kFloat64),
+                                      torch::tensor({2.0, 0.0, -20.0}, torch::kFloat64), 10.0);
+    CHECK(vl.item<double>() == Approx((1.0 + 400.0 + 100.0) / 3));
+
+    // KL estimate: mean((r - 1) - log r) for r = 2, 1.
+    auto kl = ppo::approx_kl(torch::tensor({std::log(2.0), 0.0}, torch::kFloat64));
+    CHECK(kl.item<double>() == Approx((1.0 - std::log(2.0)) / 2));
+}
+
+TEST_CASE("PPO stops the epochs once the KL target is exceeded", "[ppo]") {
+    // 256-step rollouts in minibatches of 32 over 10 epochs: 80 minibatches without a stop.
+    auto run = [](double lr, double target_kl) {
+        PpoOptions o;
+        o.horizon(256).minibatch_size(32).epochs(10).lr(lr).target_kl(target_kl);
+        auto env = acerac::testing::pendulum(1, 4);
+        PpoAgent agent(acerac::testing::pendulum_context(1, 4), o);
+        acerac::Metrics m;
+        while (m.empty()) acerac::testing::loop_step(agent, *env, &m);
+        double minibatches = 0, kl = 0;
+        for (auto& [k, v] : m.values) {
+            if (k == "minibatches") minibatches = v;
+            if (k == "approx_kl") kl = v;
+        }
+        return std::make_pair(minibatches, kl);
+    };
+    auto [all, kl_off] = run(3e-2, 0.0);
+    CHECK(all == 80);
+    CHECK(kl_off > 0.01);  // with this step-size the policy does leave the KL budget
+    auto [stopped, kl_stop] = run(3e-2, 0.01);
+    CHECK(stopped >= 1);
+    CHECK(stopped < 80);
+    CHECK(kl_stop > 0.01);  // the minibatch that triggered the stop
+}
+
+TEST_CASE("PPO options reject bad values naming the flag", "[ppo]") {
+    using Catch::Contains;
+    CHECK_THROWS_WITH(PpoOptions().clip(0).validate(), Contains("--clip"));
+    CHECK_THROWS_WITH(PpoOptions().gae_lambda(1.5).validate(), Contains("--gae-lambda"));
+    CHECK_THROWS_WITH(PpoOptions().minibatch_size(4096).validate(),
+                      Contains("--minibatch-size") && Contains("4096"));
+    CHECK_THROWS_WITH(PpoOptions().target_kl(-1).validate(), Contains("--target-kl"));
+    CHECK_THROWS_WITH(PpoAgent(acerac::testing::pendulum_context(3, 0), PpoOptions()),
+                      Contains("--horizon") && Contains("--num-envs"));
+    CHECK_NOTHROW(PpoOptions().validate());
+}
+
+TEST_CASE("PPO save/load round trip gives identical actions and updates", "[ppo][checkpoint]") {
+    PpoOptions o;
+    o.horizon(128).minibatch_size(32);
+    // 300 steps: two updates done and a partial rollout that must survive the checkpoint.
+    acerac::testing::check_round_trip<PpoAgent>(o, 300, 200);
+}
+
+TEST_CASE("PPO with one seed gives identical first 1000 steps", "[ppo][determinism]") {
+    PpoOptions o;
+    o.horizon(256).minibatch_size(64);
+    acerac::testing::check_determinism<PpoAgent>(o, 1000);
+}
+
+TEST_CASE("PPO learns Pendulum", "[ppo][learning]") {
+    auto r = acerac::testing::learn_pendulum<PpoAgent>(pendulum_options(), 300'000, 4, 0);
+    WARN("PPO Pendulum: " << r.initial_return << " -> " << r.final_return << " after " << r.steps
+                          << " steps");
+    CHECK(r.initial_return < -900);
+    CHECK(r.final_return > -400);
+}

@@ -1,0 +1,156 @@
+// SAC: the squashed Gaussian against a numerical change of variables, the objectives against
+// hand computations, Polyak targets, checkpoints, determinism and learning Pendulum.
+#include <torch/torch.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "baselines/sac/sac.h"
+#include "tests/baselines/harness.h"
+
+namespace sac = acerac::baselines::sac;
+using acerac::baselines::SacAgent;
+using acerac::baselines::SacOptions;
+
+namespace {
+
+double normal_log_pdf(double x, double mean, double std) {
+    const double z = (x - mean) / std;
+    return -0.5 * z * z - std::log(std) - 0.5 * std::log(2 * M_PI);
+}
+
+// The settings the Pendulum tests use; documented where they differ from the paper's defaults.
+SacOptions pendulum_options() {
+    SacOptions o;
+    o.learning_starts(1000);  // Pendulum episodes are 200 steps: 5 random episodes of warm-up
+    return o;
+}
+
+}  // namespace
+
+TEST_CASE("SAC squashed log-prob equals a numerical change of variables", "[sac]") {
+    // Density of a = tanh(u), u ~ N(m, s): p(a) = N(atanh(a); m, s) |d atanh(a) / da|, with the
+    // derivative taken by central differences in double precision (nothing shared with the
+    // closed form in the code under test).
+    const double m0 = 0.3, s0 = 0.7, m1 = -1.1, s1 = 0.2;
+    auto mean = torch::tensor({{m0, m1}}, torch::kFloat64);
+    auto log_std = torch::tensor({{std::log(s0), std::log(s1)}}, torch::kFloat64);
+    for (double u0 : {-2.0, -0.4, 0.0, 0.9, 2.5}) {
+        const double u1 = -0.5 * u0 - 1.0;
+        auto u = torch::tensor({{u0, u1}}, torch::kFloat64);
+        double expected = 0;
+        for (auto [ui, mi, si] : {std::tuple{u0, m0, s0}, std::tuple{u1, m1, s1}}) {
+            const double a = std::tanh(ui), h = 1e-6;
+            const double du_da = (std::atanh(a + h) - std::atanh(a - h)) / (2 * h);
+            expected += normal_log_pdf(std::atanh(a), mi, si) + std::log(du_da);
+        }
+        const double got = sac::squashed_gaussian_log_prob(mean, log_std, u).item<double>();
+        CHECK(got == Approx(expected).epsilon(1e-6));
+    }
+}
+
+TEST_CASE("SAC squashed density integrates to one over (-1, 1)", "[sac]") {
+    const int n = 400001;
+    auto a = torch::linspace(-1 + 1e-9, 1 - 1e-9, n, torch::kFloat64).unsqueeze(1);
+    auto u = torch::atanh(a);
+    auto mean = torch::full({n, 1}, 0.4, torch::kFloat64);
+    auto log_std = torch::full({n, 1}, std::log(0.8), torch::kFloat64);
+    auto p = torch::exp(sac::squashed_gaussian_log_prob(mean, log_std, u));
+    const double integral = torch::trapz(p, a.squeeze(1)).item<double>();
+    CHECK(integral == Approx(1.0).epsilon(1e-4));
+}
+
+TEST_CASE("SAC log-prob stays finite and exact where tanh saturates", "[sac]") {
+    // float32 tanh(12) rounds to 1, so log(1 - tanh^2) would be -inf; the exact value is
+    // log 4 - 2|u| - 2 log(1 + e^{-2|u|}).
+    const double u = 12.0;
+    auto lp = sac::squashed_gaussian_log_prob(torch::zeros({1, 1}), torch::zeros({1, 1}),
+                                              torch::full({1, 1}, u));
+    const double log_det = std::log(4.0) - 2 * u - 2 * std::log1p(std::exp(-2 * u));
+    CHECK(std::isfinite(lp.item<double>()));
+    CHECK(lp.item<double>() == Approx(normal_log_pdf(u, 0, 1) - log_det).epsilon(1e-5));
+}
+
+TEST_CASE("SAC soft Q target, actor and temperature losses match hand computations", "[sac]") {
+    auto r = torch::tensor({1.0f, 2.0f});
+    auto term = torch::tensor({0.0f, 1.0f});
+    auto nq1 = torch::tensor({10.0f, 5.0f});
+    auto nq2 = torch::tensor({8.0f, 7.0f});
+    auto nlogp = torch::tensor({-1.0f, 0.5f});
+    // y0 = 3*1 + 0.9 * (min(10, 8) - 0.2 * (-1)) = 3 + 0.9 * 8.2; y1 = 3*2 (terminal: no bootstrap)
+    auto y = sac::soft_q_target(r, term, nq1, nq2, nlogp, 0.2, 0.9, 3.0);
+    CHECK(y[0].item<double>() == Approx(10.38));
+    CHECK(y[1].item<double>() == Approx(6.0));
+
+    // mean(0.2 * -1 - min(1, 2), 0.2 * 0.5 - min(4, 3)) = mean(-1.2, -2.9)
+    auto pi = sac::actor_loss(nlogp, torch::tensor({1.0f, 4.0f}), torch::tensor({2.0f, 3.0f}), 0.2);
+    CHECK(pi.item<double>() == Approx(-2.05));
+
+    // J(log a) = -log a * mean(logp + target) = -log(0.5) * mean(-3, -1.5); dJ/dlog a = 2.25 > 0:
+    // the policy's entropy (0.25 nats on average) is above the target (-2), so alpha decreases.
+    auto log_alpha = torch::full({1}, std::log(0.5)).set_requires_grad(true);
+    auto j = sac::alpha_loss(log_alpha, nlogp, -2.0);
+    CHECK(j.item<double>() == Approx(std::log(0.5) * 2.25));
+    j.backward();
+    CHECK(log_alpha.grad().item<double>() == Approx(2.25));
+}
+
+TEST_CASE("SAC target networks move by exactly the smoothing coefficient", "[sac]") {
+    SacOptions options = pendulum_options();
+    options.learning_starts(64).batch_size(32).tau(0.005);
+    auto env = acerac::testing::pendulum(1, 3);
+    SacAgent agent(acerac::testing::pendulum_context(1, 3), options);
+    // Targets start as copies of the online critics.
+    for (size_t i = 0; i < agent.q1()->parameters().size(); ++i) {
+        REQUIRE(torch::equal(agent.q1()->parameters()[i], agent.q1_target()->parameters()[i]));
+    }
+    while (!agent.ready_to_update()) {
+        torch::Tensor a = agent.act(env->obs(), env->episode_start(), acerac::ActMode::kExplore);
+        agent.observe(env->step(a));
+    }
+    for (int k = 0; k < 3; ++k) {
+        std::vector<torch::Tensor> before;
+        for (auto& p : agent.q1_target()->parameters()) before.push_back(p.clone());
+        agent.update();
+        auto online = agent.q1()->parameters();
+        auto target = agent.q1_target()->parameters();
+        double moved = 0;
+        for (size_t i = 0; i < target.size(); ++i) {
+            auto expected = before[i] + 0.005 * (online[i] - before[i]);
+            REQUIRE(torch::allclose(target[i], expected, 1e-6, 1e-9));
+            moved += (target[i] - before[i]).abs().sum().item<double>();
+        }
+        REQUIRE(moved > 0);  // the online critic did move, so the check has something to see
+    }
+}
+
+TEST_CASE("SAC options reject bad values naming the flag", "[sac]") {
+    using Catch::Contains;
+    CHECK_THROWS_WITH(SacOptions().tau(0).validate(), Contains("--tau") && Contains("0"));
+    CHECK_THROWS_WITH(SacOptions().lr(-1).validate(), Contains("--lr"));
+    CHECK_THROWS_WITH(SacOptions().batch_size(0).validate(), Contains("--batch-size"));
+    CHECK_THROWS_WITH(SacOptions().activation("gelu").validate(),
+                      Contains("--activation") && Contains("gelu"));
+    CHECK_THROWS_WITH(SacOptions().gamma(1.5).validate(), Contains("--gamma"));
+    CHECK_NOTHROW(SacOptions().validate());
+}
+
+TEST_CASE("SAC save/load round trip gives identical actions and updates", "[sac][checkpoint]") {
+    SacOptions options = pendulum_options();
+    options.learning_starts(100).batch_size(32);
+    acerac::testing::check_round_trip<SacAgent>(options, 150, 60);
+}
+
+TEST_CASE("SAC with one seed gives identical first 1000 steps", "[sac][determinism]") {
+    SacOptions options = pendulum_options();
+    options.learning_starts(400).batch_size(32);
+    acerac::testing::check_determinism<SacAgent>(options, 1000);
+}
+
+TEST_CASE("SAC learns Pendulum", "[sac][learning]") {
+    auto r = acerac::testing::learn_pendulum<SacAgent>(pendulum_options(), 8000, 1, 0);
+    WARN("SAC Pendulum: " << r.initial_return << " -> " << r.final_return << " after " << r.steps
+                          << " steps");
+    CHECK(r.initial_return < -900);
+    CHECK(r.final_return > -250);
+}
