@@ -1,0 +1,148 @@
+// ACER: truncated weights, trajectories cut at episode ends and at the write cursor, the TD
+// coefficient against hand computations, checkpoints, determinism and learning Pendulum.
+#include <torch/torch.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "baselines/acer/acer.h"
+#include "tests/baselines/harness.h"
+
+namespace acer = acerac::baselines::acer;
+using acerac::ReplayStorage;
+using acerac::baselines::AcerAgent;
+using acerac::baselines::AcerOptions;
+
+namespace {
+
+// A one-env storage whose rows end episodes where `ends` says ('t' terminated, 'x' truncated).
+ReplayStorage storage_with_ends(int64_t capacity, const std::string& ends) {
+    ReplayStorage s(capacity, 1,
+                    {{"terminated", {}, torch::kBool}, {"truncated", {}, torch::kBool}});
+    for (char c : ends) {
+        s.add(
+            {{"terminated", torch::tensor({c == 't'})}, {"truncated", torch::tensor({c == 'x'})}});
+    }
+    return s;
+}
+
+acer::Trajectories windows(const ReplayStorage& s, std::vector<int64_t> starts, int64_t m) {
+    auto rows = torch::tensor(starts, torch::kInt64);
+    return acer::trajectory_windows(s, rows, torch::zeros_like(rows), m);
+}
+
+// Pendulum settings, documented: the paper's 1e-5 step-sizes are tuned for 3M-step Bullet runs;
+// Pendulum within a CI budget needs larger steps. Everything else is the appendix's.
+AcerOptions pendulum_options() {
+    AcerOptions o;
+    o.actor_lr(1e-4).critic_lr(1e-4);
+    return o;
+}
+
+}  // namespace
+
+TEST_CASE("ACER truncates the cumulative density ratio at b", "[acer]") {
+    // Row 0: ratios 1.5, 1.2, 0.5 (4th step padded): products 1.5, 1.8, 0.9.
+    // Row 1: ratios 3, 0.5, 2: products 3, 1.5, 3 → min(·, 2) = 2, 1.5, 2. (Truncating each ratio
+    // before multiplying would give 2, 1, 2: the products are truncated, not the factors.)
+    // Row 2: an overflowing ratio still gives b.
+    auto lr = torch::log(torch::tensor(
+        {{1.5, 1.2, 0.5, 7.0}, {3.0, 0.5, 2.0, 1.0}, {1.0, 1.0, 1.0, 1.0}}, torch::kFloat64));
+    lr[2][1] = 1000.0;
+    auto mask = torch::tensor({{1.0, 1.0, 1.0, 0.0}, {1.0, 1.0, 1.0, 1.0}, {1.0, 1.0, 1.0, 1.0}},
+                              torch::kFloat64);
+    auto w = acer::truncated_weights(lr, mask, 2.0);
+    auto expected = torch::tensor(
+        {{1.5, 1.8, 0.9, 0.0}, {2.0, 1.5, 2.0, 2.0}, {1.0, 2.0, 2.0, 2.0}}, torch::kFloat64);
+    CHECK(torch::allclose(w, expected, 1e-12, 1e-12));
+}
+
+TEST_CASE("ACER trajectories end after episode ends and before the write cursor", "[acer]") {
+    // Rows 0..6; row 2 terminated, row 5 truncated; the cursor is at row 7.
+    ReplayStorage s = storage_with_ends(10, "..t..x.");
+    auto t = windows(s, {0, 3, 6, 1, 2, 4}, 5);
+    auto len = t.length;
+    CHECK(len[0].item<int64_t>() == 3);  // 0, 1, 2 | cut after the terminal step
+    CHECK(len[1].item<int64_t>() == 3);  // 3, 4, 5 | cut after the truncated step
+    CHECK(len[2].item<int64_t>() == 1);  // 6 | row 7 is not written yet
+    CHECK(len[3].item<int64_t>() == 2);  // 1, 2
+    CHECK(len[4].item<int64_t>() == 1);  // the terminal step alone
+    CHECK(len[5].item<int64_t>() == 2);  // 4, 5
+    CHECK(t.mask[0].sum().item<double>() == 3);
+    CHECK(t.mask[0][3].item<double>() == 0);
+    // max length caps too
+    CHECK(windows(s, {0}, 2).length[0].item<int64_t>() == 2);
+
+    // A full ring: capacity 5 after 7 rows holds t = 5, 6 in rows 0, 1 and t = 2, 3, 4 in rows
+    // 2..4; the cursor (row 2) holds the oldest step, so a trajectory from row 3 wraps to rows
+    // 4, 0, 1 and stops before row 2.
+    ReplayStorage ring = storage_with_ends(5, ".......");
+    auto w = windows(ring, {3}, 8);
+    CHECK(w.length[0].item<int64_t>() == 4);
+    CHECK(torch::equal(w.rows[0].narrow(0, 0, 4), torch::tensor({3, 4, 0, 1}, torch::kInt64)));
+}
+
+TEST_CASE("ACER TD coefficient matches a hand computation", "[acer]") {
+    // gamma 0.9: td_i = r_i + 0.9 (1 - term_i) V(s_{i+1}) - V(s_i) = 1.4, 2.8, 1.0 (terminal);
+    // d = 1.4 * 1 + 0.9 * 2.8 * 0.5 + 0.81 * 1.0 * 2 = 4.28. Row 1: the same with its last step
+    // padded out (weight 0): 1.4 + 1.26 = 2.66.
+    auto rewards = torch::tensor({{1.0, 2.0, 3.0}, {1.0, 2.0, 3.0}}, torch::kFloat64);
+    auto values = torch::tensor({{0.5, 1.0, 2.0}, {0.5, 1.0, 2.0}}, torch::kFloat64);
+    auto next_values = torch::tensor({{1.0, 2.0, 4.0}, {1.0, 2.0, 4.0}}, torch::kFloat64);
+    auto term = torch::tensor({{0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}}, torch::kFloat64);
+    auto weights = torch::tensor({{1.0, 0.5, 2.0}, {1.0, 0.5, 0.0}}, torch::kFloat64);
+    auto d = acer::td_coefficient(rewards, values, next_values, term, weights, 0.9);
+    CHECK(d[0].item<double>() == Approx(4.28));
+    CHECK(d[1].item<double>() == Approx(2.66));
+}
+
+TEST_CASE("ACER trajectory lengths are Geometric(1 - lambda) + 1", "[acer]") {
+    auto gen = at::detail::createCPUGenerator(3);
+    const int n = 20000;
+    double sum = 0;
+    int twos = 0, below = 0;
+    for (int i = 0; i < n; ++i) {
+        int64_t m = acer::sample_max_length(0.9, gen);
+        sum += m;
+        twos += m == 2;
+        below += m < 2;
+    }
+    CHECK(below == 0);
+    CHECK(sum / n == Approx(11.0).margin(0.3));           // 1 / (1 - 0.9) + 1; sd of mean 0.07
+    CHECK(twos / double(n) == Approx(0.1).margin(0.01));  // P(Geometric = 1) = 1 - lambda
+}
+
+TEST_CASE("ACER bound penalty is a squared hinge outside [-1, 1]", "[acer]") {
+    auto p = acer::bound_penalty(torch::tensor({{1.5, -0.2, -3.0}}));
+    CHECK(p[0].item<double>() == Approx(0.25 + 0.0 + 4.0));
+}
+
+TEST_CASE("ACER options reject bad values naming the flag", "[acer]") {
+    using Catch::Contains;
+    CHECK_THROWS_WITH(AcerOptions().lambda(1.0).validate(), Contains("--lambda"));
+    CHECK_THROWS_WITH(AcerOptions().b(0).validate(), Contains("--b "));
+    CHECK_THROWS_WITH(AcerOptions().action_std(-0.3).validate(),
+                      Contains("--action-std") && Contains("-0.3"));
+    CHECK_THROWS_WITH(AcerOptions().actor_lr(0).validate(), Contains("--actor-lr"));
+    CHECK_NOTHROW(AcerOptions().validate());
+}
+
+TEST_CASE("ACER save/load round trip gives identical actions and updates", "[acer][checkpoint]") {
+    AcerOptions o = pendulum_options();
+    o.learning_starts(100).batch_size(32);
+    acerac::testing::check_round_trip<AcerAgent>(o, 150, 60);
+}
+
+TEST_CASE("ACER with one seed gives identical first 1000 steps", "[acer][determinism]") {
+    AcerOptions o = pendulum_options();
+    o.learning_starts(400).batch_size(32);
+    acerac::testing::check_determinism<AcerAgent>(o, 1000);
+}
+
+TEST_CASE("ACER learns Pendulum", "[acer][learning]") {
+    auto r = acerac::testing::learn_pendulum<AcerAgent>(pendulum_options(), 20000, 1, 0);
+    WARN("ACER Pendulum: " << r.initial_return << " -> " << r.final_return << " after " << r.steps
+                           << " steps");
+    CHECK(r.initial_return < -900);
+    CHECK(r.final_return > -400);
+}
