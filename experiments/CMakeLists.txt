@@ -26,3 +26,7 @@ acerac_set_warnings(acerac_cli_commands)
 add_executable(acerac cli/main.cpp)
 target_link_libraries(acerac PRIVATE acerac_cli_commands)
 acerac_set_warnings(acerac)
+
+if(ACERAC_BUILD_BENCH)
+    add_subdirectory(bench)
+endif()

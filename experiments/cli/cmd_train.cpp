@@ -50,6 +50,8 @@ class CliBinder : public OptionVisitor {
 };
 
 struct TrainArgs {
+    std::string config;          // --config, if given
+    std::string default_config;  // the per-algo, per-env file, if it exists
     std::string algo;
     std::string env;
     std::string run_dir;
@@ -64,7 +66,42 @@ std::string timestamp() {
     return buf;
 }
 
+// Sets every option the command line left unset from the config file's `key = value` lines.
+// CLI11 2.1 does not read config files for subcommands, so this does it with CLI11's own parser.
+void apply_config(CLI::App* cmd, const std::string& path) {
+    std::vector<CLI::ConfigItem> items;
+    try {
+        items = CLI::ConfigTOML().from_file(path);
+    } catch (const CLI::Error& e) {
+        throw std::invalid_argument("--config " + path + ": " + e.what());
+    }
+    for (const auto& item : items) {
+        if (item.name == "++" || item.name == "--") continue;  // section markers
+        if (!item.parents.empty() && !(item.parents.size() == 1 && item.parents[0] == "train")) {
+            throw std::invalid_argument(path + ": unknown section [" + join(item.parents, ".") +
+                                        "] (key '" + item.name + "')");
+        }
+        CLI::Option* opt = cmd->get_option_no_throw("--" + item.name);
+        if (opt == nullptr || item.name == "config") {
+            throw std::invalid_argument(path + ": unknown key '" + item.name + "'");
+        }
+        if (opt->count() > 0) continue;  // given on the command line: the flag wins
+        try {
+            opt->add_result(item.inputs);
+            opt->run_callback();
+        } catch (const CLI::Error& e) {
+            throw std::invalid_argument(path + ": key '" + item.name + "': bad value '" +
+                                        join(item.inputs, " ") + "'");
+        }
+    }
+}
+
 void run_train(TrainArgs& args, CLI::App* cmd) {
+    // Priority: command line > --config file > the algorithm's per-env defaults > built-ins.
+    if (!args.config.empty()) apply_config(cmd, args.config);
+    if (!args.default_config.empty()) apply_config(cmd, args.default_config);
+    if (args.algo.empty()) throw std::invalid_argument("train: --algo is required");
+    if (args.env.empty()) throw std::invalid_argument("train: --env is required");
     const EnvEntry& env_entry = env_registry().get(args.env);  // throws for unknown names
     if (!args.factory) agent_registry().get(args.algo);        // throws: unknown algorithm
     args.options.validate();
@@ -151,16 +188,19 @@ void add_train_command(CLI::App& app, const std::string& algo_from_argv,
         "train",
         "train an agent; writes config.ini, train.log, results.csv and progress.csv to the run "
         "folder.\nPass --algo A --help to see algorithm A's options.");
-    cmd->add_option("--algo", args->algo, "algorithm: " + join(agent_registry().names(), ", "))
-        ->required();
-    cmd->add_option("--env", args->env, "environment (see `acerac envs`)")->required();
+    // Required, but checked in run_train: a --config file may provide them.
+    cmd->add_option("--algo", args->algo,
+                    "algorithm (required): " + join(agent_registry().names(), ", "));
+    cmd->add_option("--env", args->env, "environment (required; see `acerac envs`)");
     cmd->add_option("--run-dir", args->run_dir,
                     "output folder (default: runs/<env>_<algo>_seed<S>_<time>)");
-    // Per-env defaults are data: experiments/configs/<algo>/<Env>.ini is read unless --config
-    // names another file; flags given on the command line override either.
-    cmd->set_config("--config", default_config_path(algo_from_argv, env_from_argv),
+    // Per-env defaults are data in experiments/configs/<algo>/<Env>.ini; a --config file overrides
+    // them and command-line flags override both (see run_train).
+    cmd->add_option("--config", args->config,
                     "INI/TOML file of options (default: experiments/configs/<algo>/<env>.ini if "
-                    "present; a run's config.ini reproduces that run)");
+                    "present; a run's config.ini reproduces that run)")
+        ->configurable(false);
+    args->default_config = default_config_path(algo_from_argv, env_from_argv);
     CliBinder train_binder(cmd, "Training loop");
     visit_options(args->options, train_binder);
     if (!algo_from_argv.empty() && agent_registry().contains(algo_from_argv)) {

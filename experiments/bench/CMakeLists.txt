@@ -1,0 +1,10 @@
+# Benchmark programs: they print figures and ratios measured in the same run (never timed tests).
+add_executable(blas_check blas_check.cpp)
+target_link_libraries(blas_check PRIVATE acerac::core)
+target_precompile_headers(blas_check REUSE_FROM acerac_core)
+acerac_set_warnings(blas_check)
+
+add_executable(env_bench env_bench.cpp)
+target_link_libraries(env_bench PRIVATE acerac::registrations)
+target_precompile_headers(env_bench REUSE_FROM acerac_core)
+acerac_set_warnings(env_bench)

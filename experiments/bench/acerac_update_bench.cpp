@@ -1,0 +1,136 @@
+// acerac_update_bench: milliseconds per ACERAC gradient step at the paper's settings with Ant's
+// dimensions (obs 28, act 8, minibatch 256, τ 4, 256-256 tanh), next to this machine's GEMM
+// throughput on the same layer shapes measured in the same run, so the update's share of the GEMM
+// roofline is printed (perf-notes.md). Usage: acerac_update_bench [iterations=200]
+#include <malloc.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "acerac/algorithm/acerac_agent.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+struct Gemm {
+    int64_t m, k, n;
+    double flops() const { return 2.0 * m * k * n; }
+};
+
+// Every matrix product of one update. Actor: forward on B·τ window rows (with gradient) and B
+// predecessor rows (without); critic: forward on B start rows (with gradient) and B·τ next
+// observations (without). Backward: weight gradients of every layer, input gradients of all but
+// the first layer (observations need none).
+std::vector<Gemm> update_gemms(int64_t obs, int64_t act, int64_t batch, int64_t tau,
+                               const std::vector<int64_t>& hidden) {
+    std::vector<Gemm> g;
+    auto net = [&](int64_t out, int64_t rows_grad, int64_t rows_nograd) {
+        std::vector<int64_t> sizes = {obs};
+        sizes.insert(sizes.end(), hidden.begin(), hidden.end());
+        sizes.push_back(out);
+        for (size_t l = 0; l + 1 < sizes.size(); ++l) {
+            const int64_t in = sizes[l], o = sizes[l + 1];
+            g.push_back({rows_grad + rows_nograd, in, o});  // forward
+            g.push_back({o, rows_grad, in});                // dW = gᵀ x
+            if (l > 0) g.push_back({rows_grad, o, in});     // dx = g W
+        }
+    };
+    net(act, batch * tau, batch);
+    net(1, batch, batch * tau);
+    return g;
+}
+
+double time_gemm(const Gemm& s, int reps) {
+    auto a = torch::randn({s.m, s.k}), b = torch::randn({s.k, s.n});
+    auto c = torch::empty({s.m, s.n});
+    for (int i = 0; i < 5; ++i) torch::mm_out(c, a, b);
+    std::vector<double> t;
+    for (int i = 0; i < reps; ++i) {
+        auto t0 = Clock::now();
+        torch::mm_out(c, a, b);
+        t.push_back(ms_since(t0));
+    }
+    return median(t);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    // As the acerac binary: keep large blocks in the heap (glibc would mmap/munmap every tensor
+    // >= 128 KiB; page faults dominated the update in these VMs, perf-notes).
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+    at::set_num_threads(1);  // one LibTorch thread; OpenBLAS keeps its own pool
+    const int iterations = argc > 1 ? std::atoi(argv[1]) : 200;
+
+    const int64_t obs = 28, act = 8;
+    acerac::AceracOptions options;  // paper defaults: B 256, τ 4, 256-256 tanh
+    acerac::EnvSpec spec;
+    spec.name = "AntDims";
+    spec.obs_dim = static_cast<int>(obs);
+    spec.act_dim = static_cast<int>(act);
+    spec.action_low.assign(act, -1.0);
+    spec.action_high.assign(act, 1.0);
+    spec.max_episode_steps = 1000;
+    torch::manual_seed(0);
+    options.memory(20000);
+    acerac::AceracAgent agent({spec, 1, 0}, options);
+
+    // Fill the replay with 10k random transitions, episodes of 1000 steps (some terminated early).
+    acerac::StepBatch b;
+    for (int t = 0; t < 10000; ++t) {
+        b.obs = torch::randn({1, obs});
+        b.episode_start = torch::full({1}, t % 1000 == 0, torch::kBool);
+        b.action = agent.act(b.obs, b.episode_start, acerac::ActMode::kExplore);
+        b.reward = torch::randn({1});
+        b.next_obs = torch::randn({1, obs});
+        b.terminated = torch::full({1}, t % 997 == 996, torch::kBool);
+        b.truncated = torch::full({1}, t % 1000 == 999, torch::kBool);
+        agent.observe(b);
+    }
+
+    std::vector<double> times;
+    for (int i = 0; i < 20; ++i) agent.update();
+    for (int i = 0; i < iterations; ++i) {
+        auto t0 = Clock::now();
+        agent.update();
+        times.push_back(ms_since(t0));
+    }
+    const double update_ms = median(times);
+
+    double flops = 0, roofline_ms = 0;
+    for (const Gemm& g :
+         update_gemms(obs, act, options.batch_size(), options.tau(), options.hidden())) {
+        flops += g.flops();
+        roofline_ms += time_gemm(g, 30);
+    }
+    const char* blas_threads = std::getenv("OPENBLAS_NUM_THREADS");
+    std::printf(
+        "ACERAC update, Ant dims (obs %lld, act %lld), batch %lld, tau %lld, hidden 256-256\n",
+        static_cast<long long>(obs), static_cast<long long>(act),
+        static_cast<long long>(options.batch_size()), static_cast<long long>(options.tau()));
+    std::printf("threads: LibTorch %d, OPENBLAS_NUM_THREADS=%s\n", at::get_num_threads(),
+                blas_threads ? blas_threads : "(unset)");
+    std::printf("update FLOPs (GEMMs): %.3f GFLOP\n", flops * 1e-9);
+    std::printf("update: %.2f ms median over %d (%.1f GFLOP/s)\n", update_ms, iterations,
+                flops * 1e-6 / update_ms);
+    std::printf("GEMM roofline on the same shapes: %.2f ms (%.1f GFLOP/s)\n", roofline_ms,
+                flops * 1e-6 / roofline_ms);
+    std::printf("update at %.1f %% of the GEMM roofline\n", 100.0 * roofline_ms / update_ms);
+    return 0;
+}

@@ -1,0 +1,70 @@
+// Env steps/s: each registered env alone (Env::step) and in the VecEnv with 1 and 2 threads.
+// usage: env_bench [steps_per_env=5000] [num_envs=2] [env names...]
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "acerac/core/env_registry.h"
+#include "acerac/core/vec_env.h"
+#include "experiments/registrations.h"
+
+namespace {
+
+double seconds(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Random actions in [-1, 1], resets at episode ends (reset time included, as in training).
+double single_env_rate(const std::string& name, int steps) {
+    auto env = acerac::env_registry().make(name);
+    const auto& s = env->spec();
+    std::vector<float> obs(s.obs_dim);
+    std::vector<double> a(s.act_dim);
+    std::mt19937_64 rng(123);
+    std::uniform_real_distribution<double> u(-1, 1);
+    env->reset(0, obs.data());
+    auto t0 = std::chrono::steady_clock::now();
+    for (int t = 0; t < steps; ++t) {
+        for (auto& x : a) x = u(rng) * s.action_high[0];
+        auto out = env->step(a.data(), obs.data());
+        if (out.terminated || out.truncated) env->reset(std::nullopt, obs.data());
+    }
+    return steps / seconds(t0);
+}
+
+double vec_env_rate(const std::string& name, int num_envs, int threads, int steps_per_env) {
+    auto env = acerac::make_vec_env(name, {}, num_envs, threads);
+    env->reset(0);
+    torch::manual_seed(0);
+    auto actions = torch::rand({100, num_envs, env->spec().act_dim}) * 2 - 1;
+    auto t0 = std::chrono::steady_clock::now();
+    for (int t = 0; t < steps_per_env; ++t) env->step(actions[t % 100]);
+    return static_cast<double>(steps_per_env) * num_envs / seconds(t0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    torch::set_num_threads(1);
+    acerac::register_builtin();
+    const int steps = argc > 1 ? std::stoi(argv[1]) : 5000;
+    const int num_envs = argc > 2 ? std::stoi(argv[2]) : 2;
+    std::vector<std::string> names;
+    for (int i = 3; i < argc; ++i) names.push_back(argv[i]);
+    if (names.empty()) names = acerac::env_registry().names();
+    std::printf("%-12s %14s %18s %18s %8s\n", "env", "single env/s",
+                ("VecEnv x" + std::to_string(num_envs) + " 1 thr/s").c_str(),
+                ("VecEnv x" + std::to_string(num_envs) + " 2 thr/s").c_str(), "speedup");
+    for (const auto& name : names) {
+        const double single = single_env_rate(name, steps);
+        const double one = vec_env_rate(name, num_envs, 1, steps / num_envs);
+        const double two = vec_env_rate(name, num_envs, 2, steps / num_envs);
+        std::printf("%-12s %14.0f %18.0f %18.0f %7.2fx\n", name.c_str(), single, one, two,
+                    two / one);
+    }
+    return 0;
+}
