@@ -45,7 +45,9 @@ int main() {
         auto pos = line.find('/');
         if (pos == std::string::npos) continue;
         std::string path = line.substr(pos);
-        if (path.find("blas") != std::string::npos) blas.insert(path);
+        if (path.find("blas") != std::string::npos && path.find(".so") != std::string::npos) {
+            blas.insert(path);
+        }
     }
     for (const auto& p : blas) std::printf("loaded: %s\n", p.c_str());
     std::printf("fwd+bwd of two 256-256 MLPs on 1280 rows: median %.2f ms (min %.2f)\n",

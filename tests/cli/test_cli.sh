@@ -79,6 +79,20 @@ expect_error "run dir not empty" "not empty" train --algo random --env Pendulum 
 for d in e1 e2 e3 e4 e5 e6 e7; do [ -e "$tmp/$d" ] && fail "error run left folder $d"; done
 pass "no run folder left by failed runs"
 
+# --- replay: the recorded PyBullet episodes through the CLI (the recordings' files as they are)
+data=$(dirname "$0")/../bullet/data
+if "$bin" envs | grep -q '^Hopper'; then
+    for e in Hopper Walker2D HalfCheetah Ant; do
+        q=$(python3 -c "import csv;r=next(csv.DictReader(open('$data/$e/initial_joint_positions_seeds0-19.csv')));print(','.join(r[k] for k in r if k.startswith('q_')))")
+        if "$bin" replay --env $e --qpos="$q" --actions "$data/$e/random_seed0_trajectory.csv" --out "$tmp/rep.csv" 2>/dev/null \
+            && msg=$(python3 "$(dirname "$0")/compare_replay.py" "$tmp/rep.csv" "$data/$e/random_seed0_trajectory.csv" 1e-6); then
+            pass "replay $e matches PyBullet: $msg"
+        else fail "replay $e: $msg"; fi
+    done
+    expect_error "replay: wrong number of joint positions" "expected 3 joint positions" replay --env Hopper --qpos=0.1,0.2 --actions "$data/Hopper/random_seed0_trajectory.csv"
+    expect_error "replay: bad joint position" "x1" replay --env Hopper --qpos=0.1,x1,0 --actions "$data/Hopper/random_seed0_trajectory.csv"
+fi
+
 # --- help
 "$bin" --help | grep -q "train" && pass "--help lists subcommands" || fail "--help"
 "$bin" train --algo random --env Pendulum --help | grep -q -- "--eval-every" && pass "train --help shows flags" || fail "train --help"
