@@ -1,0 +1,499 @@
+// The ACERAC agent: options, the losses' gradients against finite differences of an independent
+// full-covariance implementation of eqs. (gen:temp:diff), (Actor:adj), (Critic:adj), acting and
+// storing, checkpoints, and learning Pendulum.
+#include <torch/torch.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "acerac/algorithm/acerac_agent.h"
+#include "acerac/core/strings.h"
+#include "acerac/core/trainer.h"
+#include "acerac/core/vec_env.h"
+#include "experiments/registrations.h"
+
+namespace {
+
+using acerac::AceracAgent;
+using acerac::AceracOptions;
+using acerac::ActMode;
+
+torch::TensorOptions f64() { return torch::TensorOptions().dtype(torch::kFloat64); }
+
+acerac::AgentContext pendulum_context(int num_envs, uint64_t seed) {
+    acerac::register_builtin();
+    auto env = acerac::make_vec_env("Pendulum", acerac::EnvOptions{}, 1, 1);
+    return {env->spec(), num_envs, seed};
+}
+
+// ---------- an independent implementation of one sample's ACERAC terms ----------
+
+// Time covariance of an AR(1) window from its linear-map form (see test_ar1_noise.cpp).
+torch::Tensor window_covariance(int64_t n, double a, bool conditional, double sigma, int64_t d) {
+    auto g = torch::zeros({n, n}, f64());
+    for (int64_t k = 0; k < n; ++k) {
+        if (!conditional) g[k][0] = std::pow(a, k);
+        for (int64_t j = conditional ? 0 : 1; j <= k; ++j)
+            g[k][j] = std::sqrt(1 - a * a) * std::pow(a, k - j);
+    }
+    return torch::kron(g.mm(g.t()), torch::eye(d, f64()) * (sigma * sigma));
+}
+
+torch::Tensor mvn_log_density(const torch::Tensor& x, const torch::Tensor& mu,
+                              const torch::Tensor& cov) {
+    auto l = torch::linalg::cholesky(cov);
+    auto z = torch::linalg::solve_triangular(l, (x - mu).unsqueeze(1), false, true, false);
+    return -0.5 * z.square().sum() - l.diagonal().log().sum() -
+           0.5 * static_cast<double>(x.size(0)) * std::log(2 * M_PI);
+}
+
+struct Reference {
+    std::vector<std::vector<double>> td, psi, d;  // [row][n-1]
+};
+
+// Per-sample loops over rows and prefixes with full covariances, straight from Sec. 4.1.
+Reference reference_terms(acerac::Mlp& actor, acerac::Mlp& critic, const acerac::WindowBatch& w,
+                          const acerac::LossConstants& c) {
+    torch::NoGradGuard no_grad;
+    Reference out;
+    const int64_t batch = w.obs.size(0), d = w.action.size(2);
+    for (int64_t r = 0; r < batch; ++r) {
+        const int64_t L = static_cast<int64_t>(w.valid[r].sum().item<double>());
+        const bool prev = w.has_prev[r].item<double>() > 0;
+        std::vector<double> tds, psis, ds;
+        for (int64_t n = 1; n <= L; ++n) {
+            auto cov = window_covariance(n, c.alpha, prev, c.sigma, d);
+            auto a = w.action[r].narrow(0, 0, n).reshape({-1});
+            auto mu_now = actor->forward(w.obs[r].narrow(0, 0, n)).reshape({-1}).clone();
+            auto mu_then =
+                w.mean[r].narrow(0, 0, n).reshape({-1}).clone();  // not a view: added to below
+            if (prev) {
+                auto xi_now = w.prev_action[r] - actor->forward(w.prev_obs[r].unsqueeze(0))[0];
+                auto xi_then = w.prev_action[r] - w.prev_mean[r];
+                for (int64_t k = 0; k < n; ++k) {
+                    mu_now.narrow(0, k * d, d) += std::pow(c.alpha, k + 1) * xi_now;
+                    mu_then.narrow(0, k * d, d) += std::pow(c.alpha, k + 1) * xi_then;
+                }
+            }
+            const double rho =
+                std::exp((mvn_log_density(a, mu_now, cov) - mvn_log_density(a, mu_then, cov))
+                             .item<double>());
+            const double psi = c.b * std::tanh(rho / c.b);
+            double ret = 0;
+            for (int64_t k = 0; k < n; ++k)
+                ret += std::pow(c.gamma, k) * w.reward[r][k].item<double>();
+            const double v_next =
+                w.terminated[r][n - 1].item<double>() > 0
+                    ? 0.0
+                    : critic->forward(w.next_obs[r][n - 1].unsqueeze(0)).item<double>();
+            const double v0 = critic->forward(w.obs[r][0].unsqueeze(0)).item<double>();
+            const double td = ret + std::pow(c.gamma, n) * v_next - v0;
+            tds.push_back(td);
+            psis.push_back(psi);
+            ds.push_back(td * psi);
+        }
+        out.td.push_back(tds);
+        out.psi.push_back(psis);
+        out.d.push_back(ds);
+    }
+    return out;
+}
+
+// F(θ) = mean_r [(1/L) Σ_n dⁿ ln φ(āⁿ; Āⁿ(θ) + η̄ⁿ, Ω2ⁿ) − L(s, θ)] with dⁿ and ξ̂ held fixed:
+// the function whose gradient is the paper's Δθ (eq. Actor:adj).
+double actor_objective(acerac::Mlp& actor, const acerac::WindowBatch& w, const Reference& ref,
+                       const std::vector<torch::Tensor>& xi_now, const acerac::LossConstants& c) {
+    torch::NoGradGuard no_grad;
+    const int64_t batch = w.obs.size(0), d = w.action.size(2);
+    double total = 0;
+    for (int64_t r = 0; r < batch; ++r) {
+        const int64_t L = static_cast<int64_t>(ref.d[r].size());
+        const bool prev = w.has_prev[r].item<double>() > 0;
+        auto means = actor->forward(w.obs[r].narrow(0, 0, L));
+        double sum = 0;
+        for (int64_t n = 1; n <= L; ++n) {
+            auto mu = means.narrow(0, 0, n).reshape({-1}).clone();
+            if (prev)
+                for (int64_t k = 0; k < n; ++k)
+                    mu.narrow(0, k * d, d) += std::pow(c.alpha, k + 1) * xi_now[r];
+            auto cov = window_covariance(n, c.alpha, prev, c.sigma, d);
+            sum +=
+                ref.d[r][n - 1] *
+                mvn_log_density(w.action[r].narrow(0, 0, n).reshape({-1}), mu, cov).item<double>();
+        }
+        double penalty = 0;
+        for (int64_t k = 0; k < L; ++k)
+            for (int64_t j = 0; j < d; ++j) {
+                const double excess = std::abs(means[k][j].item<double>()) - 1.0;
+                if (excess > 0) penalty += excess * excess;
+            }
+        total += sum / L - c.bound_penalty * penalty / L;
+    }
+    return total / batch;
+}
+
+// G(ν) = mean_r V(s_i; ν) (1/L) Σ_n dⁿ with dⁿ fixed: the potential of Δν (eq. Critic:adj).
+double critic_objective(acerac::Mlp& critic, const acerac::WindowBatch& w, const Reference& ref) {
+    torch::NoGradGuard no_grad;
+    const int64_t batch = w.obs.size(0);
+    double total = 0;
+    for (int64_t r = 0; r < batch; ++r) {
+        double dsum = 0;
+        for (double x : ref.d[r]) dsum += x;
+        total += critic->forward(w.obs[r][0].unsqueeze(0)).item<double>() * dsum / ref.d[r].size();
+    }
+    return total / batch;
+}
+
+// Central finite differences of f over every parameter element.
+std::vector<torch::Tensor> finite_differences(acerac::Mlp& net, const std::function<double()>& f) {
+    std::vector<torch::Tensor> grads;
+    const double h = 1e-6;
+    torch::NoGradGuard no_grad;
+    for (auto& p : net->parameters()) {
+        auto g = torch::zeros_like(p);
+        auto flat = p.view({-1});
+        auto gflat = g.view({-1});
+        for (int64_t i = 0; i < flat.numel(); ++i) {
+            const double x = flat[i].item<double>();
+            flat[i] = x + h;
+            const double up = f();
+            flat[i] = x - h;
+            const double down = f();
+            flat[i] = x;
+            gflat[i] = (up - down) / (2 * h);
+        }
+        grads.push_back(g);
+    }
+    return grads;
+}
+
+acerac::Mlp small_net(int64_t in, int64_t out) {
+    acerac::MlpOptions o;
+    o.in = in;
+    o.out = out;
+    o.hidden = {5, 4};
+    acerac::Mlp net(o);
+    net->to(torch::kFloat64);
+    return net;
+}
+
+// A hand-made minibatch: mixed lengths, predecessors, a termination, means slightly off the
+// current policy (so ratios ≠ 1) and inputs large enough for the bound penalty to act.
+acerac::WindowBatch random_batch(acerac::Mlp& actor, int64_t batch, int64_t tau, int64_t obs_dim,
+                                 int64_t d, double sigma) {
+    torch::NoGradGuard no_grad;
+    acerac::WindowBatch w;
+    w.obs = torch::randn({batch, tau, obs_dim}, f64()) * 2.0;
+    w.next_obs = torch::randn({batch, tau, obs_dim}, f64()) * 2.0;
+    w.mean = actor->forward(w.obs.reshape({-1, obs_dim})).reshape({batch, tau, d}) +
+             0.1 * torch::randn({batch, tau, d}, f64());
+    w.action = w.mean + sigma * torch::randn({batch, tau, d}, f64());
+    w.reward = torch::randn({batch, tau}, f64());
+    const std::vector<int64_t> lengths = {3, 1, 2, 3, 2, 3, 1};
+    const std::vector<double> prev = {1, 0, 1, 1, 0, 0, 1};
+    w.valid = torch::zeros({batch, tau}, f64());
+    w.terminated = torch::zeros({batch, tau}, f64());
+    for (int64_t r = 0; r < batch; ++r) w.valid[r].narrow(0, 0, lengths[r]).fill_(1.0);
+    w.terminated[2][1] = 1.0;  // row 2 ends in a terminal state after its 2nd step
+    w.terminated[6][0] = 1.0;
+    w.has_prev = torch::tensor(prev, f64());
+    w.prev_obs = torch::randn({batch, obs_dim}, f64()) * 2.0;
+    w.prev_mean = actor->forward(w.prev_obs) + 0.1 * torch::randn({batch, d}, f64());
+    w.prev_action = w.prev_mean + sigma * torch::randn({batch, d}, f64());
+    // Padding is garbage on purpose: it must not matter.
+    w.reward.masked_fill_(w.valid == 0, 1e30);
+    return w;
+}
+
+}  // namespace
+
+TEST_CASE("ACERAC options: paper defaults validate, bad values name the flag",
+          "[acerac][options]") {
+    AceracOptions o;
+    CHECK(o.alpha() == 0.5);
+    CHECK(o.tau() == 4);
+    CHECK(o.b() == 2.0);
+    CHECK(o.sigma() == 0.4);
+    CHECK(o.actor_lr() == 3e-5);
+    CHECK(o.critic_lr() == 6e-5);
+    CHECK(o.memory() == 1'000'000);
+    CHECK(o.batch_size() == 256);
+    CHECK(o.gradient_steps() == 1);
+    CHECK(o.learning_starts() == 1000);
+    CHECK(o.gamma() == 0.99);
+    CHECK(o.bound_penalty() == 1e-3);
+    CHECK(o.hidden() == std::vector<int64_t>{256, 256});
+    CHECK(o.activation() == "tanh");
+    CHECK_NOTHROW(o.validate());
+    CHECK_THROWS_WITH(AceracOptions().alpha(1.0).validate(),
+                      Catch::Contains("--alpha") && Catch::Contains("1"));
+    CHECK_THROWS_WITH(AceracOptions().alpha(-0.1).validate(), Catch::Contains("--alpha"));
+    CHECK_THROWS_WITH(AceracOptions().alpha(std::nan("")).validate(), Catch::Contains("--alpha"));
+    CHECK_THROWS_WITH(AceracOptions().tau(0).validate(),
+                      Catch::Contains("--tau") && Catch::Contains("0"));
+    CHECK_THROWS_WITH(AceracOptions().sigma(0).validate(), Catch::Contains("--sigma"));
+    CHECK_THROWS_WITH(AceracOptions().b(-1).validate(), Catch::Contains("--b "));
+    CHECK_THROWS_WITH(AceracOptions().actor_lr(0).validate(), Catch::Contains("--actor-lr"));
+    CHECK_THROWS_WITH(AceracOptions().critic_lr(-1).validate(), Catch::Contains("--critic-lr"));
+    CHECK_THROWS_WITH(AceracOptions().memory(0).validate(), Catch::Contains("--memory"));
+    CHECK_THROWS_WITH(AceracOptions().batch_size(0).validate(), Catch::Contains("--batch-size"));
+    CHECK_THROWS_WITH(AceracOptions().gradient_steps(0).validate(),
+                      Catch::Contains("--gradient-steps"));
+    CHECK_THROWS_WITH(AceracOptions().learning_starts(-1).validate(),
+                      Catch::Contains("--learning-starts"));
+    CHECK_THROWS_WITH(AceracOptions().gamma(1.5).validate(), Catch::Contains("--gamma"));
+    CHECK_THROWS_WITH(AceracOptions().bound_penalty(-1).validate(),
+                      Catch::Contains("--bound-penalty"));
+    CHECK_THROWS_WITH(AceracOptions().hidden({}).validate(), Catch::Contains("--hidden"));
+    CHECK_THROWS_WITH(AceracOptions().hidden({64, 0}).validate(), Catch::Contains("--hidden"));
+    CHECK_THROWS_WITH(AceracOptions().activation("gelu").validate(),
+                      Catch::Contains("--activation") && Catch::Contains("gelu"));
+    CHECK_THROWS_WITH(AceracOptions().adam_eps(0).validate(), Catch::Contains("--adam-eps"));
+    CHECK_THROWS_WITH(AceracAgent(pendulum_context(4, 0), AceracOptions().memory(3)),
+                      Catch::Contains("--memory"));
+}
+
+TEST_CASE("ACERAC TD, psi and both gradients match an independent full-covariance version",
+          "[acerac][gradients]") {
+    torch::manual_seed(42);
+    const int64_t batch = 7, tau = 3, obs_dim = 3, d = 2;
+    acerac::LossConstants c{0.6, 0.5, 0.9, 2.0, 0.3};
+    auto actor = small_net(obs_dim, d);
+    auto critic = small_net(obs_dim, 1);
+    auto w = random_batch(actor, batch, tau, obs_dim, d, c.sigma);
+    auto precisions = acerac::ar1_prefix_precisions(tau, c.alpha);
+
+    auto losses = acerac::acerac_losses(actor, critic, w, precisions, c);
+    REQUIRE(losses.penalty.item<double>() > 0);  // the bound penalty is exercised
+    const Reference ref = reference_terms(actor, critic, w, c);
+    for (int64_t r = 0; r < batch; ++r)
+        for (size_t n = 1; n <= ref.d[r].size(); ++n) {
+            INFO("row " << r << " n " << n);
+            CHECK(losses.td[r][n - 1].item<double>() == Approx(ref.td[r][n - 1]).epsilon(1e-10));
+            CHECK(losses.psi[r][n - 1].item<double>() == Approx(ref.psi[r][n - 1]).epsilon(1e-10));
+            CHECK(losses.d[r][n - 1].item<double>() == Approx(ref.d[r][n - 1]).epsilon(1e-10));
+        }
+    // Padding contributes nothing (the 1e30 rewards there did not leak in).
+    CHECK(std::isfinite(losses.actor.item<double>()));
+    CHECK(std::isfinite(losses.critic.item<double>()));
+
+    actor->zero_grad();
+    critic->zero_grad();
+    (losses.actor + losses.critic).backward();
+
+    std::vector<torch::Tensor> xi_now;
+    {
+        torch::NoGradGuard no_grad;
+        for (int64_t r = 0; r < batch; ++r)
+            xi_now.push_back(w.prev_action[r] - actor->forward(w.prev_obs[r].unsqueeze(0))[0]);
+    }
+    auto fd_actor =
+        finite_differences(actor, [&] { return actor_objective(actor, w, ref, xi_now, c); });
+    auto fd_critic = finite_differences(critic, [&] { return critic_objective(critic, w, ref); });
+    auto actor_params = actor->parameters();
+    auto critic_params = critic->parameters();
+    double max_ref = 0;
+    for (size_t i = 0; i < actor_params.size(); ++i) {
+        // loss = −F, so ∇loss = −∇F.
+        CHECK(torch::allclose(actor_params[i].grad(), -fd_actor[i], 1e-6, 1e-7));
+        max_ref = std::max(max_ref, fd_actor[i].abs().max().item<double>());
+    }
+    for (size_t i = 0; i < critic_params.size(); ++i)
+        CHECK(torch::allclose(critic_params[i].grad(), -fd_critic[i], 1e-6, 1e-7));
+    CHECK(max_ref > 1e-3);  // the comparison is not between zeros
+}
+
+TEST_CASE("ACERAC acting: explore adds AR(1) noise and stores A(s); deterministic leaves it alone",
+          "[acerac][act]") {
+    auto ctx = pendulum_context(3, 5);
+    AceracOptions o;
+    o.hidden({16}).memory(100).learning_starts(10);
+    AceracAgent agent(ctx, o), twin(ctx, o);
+    // Same weights for the twin.
+    {
+        torch::NoGradGuard g;
+        auto p = agent.actor()->parameters(), q = twin.actor()->parameters();
+        for (size_t i = 0; i < p.size(); ++i) q[i].copy_(p[i]);
+    }
+    auto env = acerac::make_vec_env("Pendulum", acerac::EnvOptions{}, 3, 1);
+    env->reset(1);
+    auto obs = env->obs().clone();
+    auto start = env->episode_start().clone();
+    auto a = agent.act(obs, start, ActMode::kExplore);
+    auto b = twin.act(obs, start, ActMode::kExplore);
+    CHECK(torch::equal(a, b));
+    auto mean = agent.act(obs, start, ActMode::kDeterministic);
+    {
+        torch::NoGradGuard g;
+        CHECK(torch::equal(mean, agent.actor()->forward(obs)));
+    }
+    // ξ = a − A(s), the noise state, and it is N(0, σ²)-sized.
+    CHECK(torch::allclose(a - mean, agent.noise().state(), 1e-6, 1e-6));
+    const auto& batch = env->step(a);
+    agent.observe(batch);
+    CHECK(torch::equal(agent.replay().field("action")[0], a));
+    CHECK(torch::allclose(agent.replay().field("mean")[0], mean));
+    CHECK(torch::equal(agent.replay().field("episode_start")[0], start));
+    // Deterministic calls with any batch size in between do not change what exploration does.
+    auto noise_before = agent.noise().state().clone();
+    agent.act(torch::randn({7, ctx.spec.obs_dim}), torch::ones({7}, torch::kBool),
+              ActMode::kDeterministic);
+    CHECK(torch::equal(agent.noise().state(), noise_before));
+    twin.observe(batch);
+    auto obs2 = env->obs().clone();
+    auto start2 = env->episode_start().clone();
+    CHECK(torch::equal(agent.act(obs2, start2, ActMode::kExplore),
+                       twin.act(obs2, start2, ActMode::kExplore)));
+    CHECK_FALSE(agent.ready_to_update());
+}
+
+namespace {
+
+// The StepBatch tensors belong to the VecEnv; keep copies to replay them into another agent.
+acerac::StepBatch copy_batch(const acerac::StepBatch& b) {
+    acerac::StepBatch c;
+    c.obs = b.obs.clone();
+    c.action = b.action.clone();
+    c.reward = b.reward.clone();
+    c.next_obs = b.next_obs.clone();
+    c.terminated = b.terminated.clone();
+    c.truncated = b.truncated.clone();
+    c.episode_start = b.episode_start.clone();
+    c.reward_terms = b.reward_terms.clone();
+    c.episode_return = b.episode_return.clone();
+    c.episode_length = b.episode_length.clone();
+    return c;
+}
+
+}  // namespace
+
+TEST_CASE("ACERAC save/load: a loaded agent continues identically", "[acerac][checkpoint]") {
+    auto ctx = pendulum_context(2, 3);
+    AceracOptions o;
+    o.hidden({32, 32}).memory(400).batch_size(16).learning_starts(40).actor_lr(1e-3).critic_lr(
+        1e-3);
+    AceracAgent agent(ctx, o);
+    auto env = acerac::make_vec_env("Pendulum", acerac::EnvOptions{}, 2, 1);
+    env->reset(11);
+    auto run_step = [&](AceracAgent& a, const torch::Tensor& obs, const torch::Tensor& start,
+                        const acerac::StepBatch* batch) {
+        auto action = a.act(obs, start, ActMode::kExplore);
+        a.observe(*batch);
+        if (a.ready_to_update()) a.update();
+        return action;
+    };
+    for (int t = 0; t < 220; ++t) {  // past an episode end (200 steps) and the ring's wrap (200)
+        auto obs = env->obs().clone();
+        auto start = env->episode_start().clone();
+        auto action = agent.act(obs, start, ActMode::kExplore);
+        agent.observe(env->step(action));
+        if (agent.ready_to_update()) agent.update();
+    }
+    REQUIRE(agent.gradient_steps_done() > 100);
+    std::stringstream buffer;
+    {
+        torch::serialize::OutputArchive out;
+        agent.save(out);
+        out.save_to(buffer);
+    }
+    // A fresh agent with another seed (other weights, noise and sampler streams) then the load.
+    AceracAgent restored(pendulum_context(2, 777), o);
+    {
+        torch::serialize::InputArchive in;
+        in.load_from(buffer);
+        restored.load(in);
+    }
+    CHECK(restored.env_steps() == agent.env_steps());
+    for (int t = 0; t < 60; ++t) {
+        auto obs = env->obs().clone();
+        auto start = env->episode_start().clone();
+        auto action = agent.act(obs, start, ActMode::kExplore);
+        auto batch = copy_batch(env->step(action));
+        agent.observe(batch);
+        auto m1 = agent.update();
+        auto action2 = restored.act(obs, start, ActMode::kExplore);
+        restored.observe(batch);
+        auto m2 = restored.update();
+        REQUIRE(torch::equal(action, action2));
+        for (size_t i = 0; i < m1.values.size(); ++i)
+            REQUIRE(m1.values[i].second == m2.values[i].second);
+    }
+    auto p = agent.critic()->parameters(), q = restored.critic()->parameters();
+    for (size_t i = 0; i < p.size(); ++i) CHECK(torch::equal(p[i], q[i]));
+    (void)run_step;
+}
+
+namespace {
+
+// Applies `key = value` lines of an INI file to an options struct through for_each_field, the
+// same names (kebab-case flags) the CLI uses.
+void apply_ini(const std::string& path, AceracOptions& options) {
+    std::ifstream in(path);
+    REQUIRE(in.good());
+    std::map<std::string, std::string> kv;
+    std::string line;
+    while (std::getline(in, line)) {
+        line = acerac::trim(line.substr(0, line.find_first_of("#;")));
+        if (line.empty() || line[0] == '[') continue;
+        auto eq = line.find('=');
+        kv[acerac::trim(line.substr(0, eq))] = acerac::trim(line.substr(eq + 1));
+    }
+    size_t used = 0;
+    options.for_each_field([&](const char* name, auto& value, const char*) {
+        auto it = kv.find(acerac::kebab(name));
+        if (it == kv.end()) return;
+        ++used;
+        using T = std::decay_t<decltype(value)>;
+        if constexpr (std::is_same_v<T, double>) {
+            value = acerac::parse_double(it->second, name);
+        } else if constexpr (std::is_same_v<T, int64_t>) {
+            value = acerac::parse_int(it->second, name);
+        } else if constexpr (std::is_same_v<T, std::string>) {
+            value = it->second;
+        } else if constexpr (std::is_same_v<T, std::vector<int64_t>>) {
+            value.clear();
+            for (const auto& part : acerac::split(it->second, ','))
+                value.push_back(acerac::parse_int(acerac::trim(part), name));
+        } else {
+            value = it->second == "true";
+        }
+    });
+    REQUIRE(used == kv.size());  // every key of the file is an ACERAC flag
+}
+
+// Trains on Pendulum with experiments/configs/acerac/Pendulum.ini and returns the deterministic
+// evaluation return (10 episodes) after `steps` env steps.
+double train_pendulum(int64_t steps, uint64_t seed) {
+    acerac::register_builtin();
+    AceracOptions o;
+    apply_ini(std::string(ACERAC_SOURCE_DIR) + "/experiments/configs/acerac/Pendulum.ini", o);
+    o.validate();
+    torch::manual_seed(seed);
+    auto env = acerac::make_vec_env("Pendulum", acerac::EnvOptions{}, 1, 1);
+    auto eval_env = acerac::make_vec_env("Pendulum", acerac::EnvOptions{}, 10, 1);
+    AceracAgent agent({env->spec(), 1, seed}, o);
+    env->reset(seed);
+    for (int64_t t = 0; t < steps; ++t) {
+        auto action = agent.act(env->obs(), env->episode_start(), ActMode::kExplore);
+        agent.observe(env->step(action));
+        if (agent.ready_to_update()) agent.update();
+        if ((t + 1) % 5000 == 0) {
+            auto e = acerac::evaluate(agent, *eval_env, 10, seed + 1000 + t);
+            WARN("Pendulum step " << t + 1 << ": eval return " << e.return_mean);
+        }
+    }
+    return acerac::evaluate(agent, *eval_env, 10, seed + 12345).return_mean;
+}
+
+}  // namespace
+
+TEST_CASE("ACERAC learns Pendulum", "[acerac][learn]") {
+    // A random policy scores about -1200; a swing-up policy about -200 or better.
+    const double ret = train_pendulum(20000, 1);
+    WARN("Pendulum: deterministic return " << ret << " after 20000 steps");
+    CHECK(ret > -400);
+}
