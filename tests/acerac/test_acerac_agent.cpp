@@ -379,13 +379,6 @@ TEST_CASE("ACERAC save/load: a loaded agent continues identically", "[acerac][ch
     AceracAgent agent(ctx, o);
     auto env = acerac::make_vec_env("Pendulum", acerac::EnvOptions{}, 2, 1);
     env->reset(11);
-    auto run_step = [&](AceracAgent& a, const torch::Tensor& obs, const torch::Tensor& start,
-                        const acerac::StepBatch* batch) {
-        auto action = a.act(obs, start, ActMode::kExplore);
-        a.observe(*batch);
-        if (a.ready_to_update()) a.update();
-        return action;
-    };
     for (int t = 0; t < 220; ++t) {  // past an episode end (200 steps) and the ring's wrap (200)
         auto obs = env->obs().clone();
         auto start = env->episode_start().clone();
@@ -424,7 +417,6 @@ TEST_CASE("ACERAC save/load: a loaded agent continues identically", "[acerac][ch
     }
     auto p = agent.critic()->parameters(), q = restored.critic()->parameters();
     for (size_t i = 0; i < p.size(); ++i) CHECK(torch::equal(p[i], q[i]));
-    (void)run_step;
 }
 
 namespace {
