@@ -13,6 +13,11 @@
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <mutex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "envs/bullet/state_bytes.h"
 
 extern btScalar gDbvtMargin;  // btDbvtBroadphase.cpp
 
@@ -26,6 +31,85 @@ void set_bullet_globals_once() {
     std::call_once(once, [] { gDbvtMargin = btScalar(0); });
 }
 
+// The multibody world with access to its substep time accumulator (m_localTime, the remainder
+// of the control steps not yet simulated): part of the state, it decides how many fixed
+// substeps later stepSimulation calls take. Behaves exactly as btMultiBodyDynamicsWorld.
+class StatefulWorld : public btMultiBodyDynamicsWorld {
+  public:
+    using btMultiBodyDynamicsWorld::btMultiBodyDynamicsWorld;
+    btScalar local_time() const { return m_localTime; }
+    void set_local_time(btScalar t) { m_localTime = t; }
+};
+
+constexpr uint32_t kWorldTag = 0x444c5257;  // "WRLD"
+constexpr int kMaxManifolds = 1 << 16;
+
+void put_point(StateWriter& out, const btManifoldPoint& p) {
+    out.put_vector(p.m_localPointA);
+    out.put_vector(p.m_localPointB);
+    out.put_vector(p.m_positionWorldOnB);
+    out.put_vector(p.m_positionWorldOnA);
+    out.put_vector(p.m_normalWorldOnB);
+    const double scalars[] = {p.m_distance1,
+                              p.m_combinedFriction,
+                              p.m_combinedRollingFriction,
+                              p.m_combinedSpinningFriction,
+                              p.m_combinedRestitution,
+                              p.m_appliedImpulse,
+                              p.m_prevRHS,
+                              p.m_appliedImpulseLateral1,
+                              p.m_appliedImpulseLateral2,
+                              p.m_contactMotion1,
+                              p.m_contactMotion2,
+                              p.m_contactCFM,
+                              p.m_contactERP,
+                              p.m_frictionCFM};
+    for (double v : scalars) out.put(v);
+    const int32_t ints[] = {p.m_partId0, p.m_partId1,           p.m_index0,
+                            p.m_index1,  p.m_contactPointFlags, p.m_lifeTime};
+    for (int32_t v : ints) out.put(v);
+    out.put_vector(p.m_lateralFrictionDir1);
+    out.put_vector(p.m_lateralFrictionDir2);
+}
+
+btManifoldPoint get_point(StateReader& in) {
+    btManifoldPoint p;
+    p.m_localPointA = in.get_vector();
+    p.m_localPointB = in.get_vector();
+    p.m_positionWorldOnB = in.get_vector();
+    p.m_positionWorldOnA = in.get_vector();
+    p.m_normalWorldOnB = in.get_vector();
+    btScalar* scalars[] = {&p.m_distance1,
+                           &p.m_combinedFriction,
+                           &p.m_combinedRollingFriction,
+                           &p.m_combinedSpinningFriction,
+                           &p.m_combinedRestitution,
+                           &p.m_appliedImpulse,
+                           &p.m_prevRHS,
+                           &p.m_appliedImpulseLateral1,
+                           &p.m_appliedImpulseLateral2,
+                           &p.m_contactMotion1,
+                           &p.m_contactMotion2,
+                           &p.m_contactCFM,
+                           &p.m_contactERP,
+                           &p.m_frictionCFM};
+    for (btScalar* v : scalars) *v = in.get<double>();
+    int* ints[] = {&p.m_partId0, &p.m_partId1,           &p.m_index0,
+                   &p.m_index1,  &p.m_contactPointFlags, &p.m_lifeTime};
+    for (int* v : ints) *v = in.get<int32_t>();
+    p.m_lateralFrictionDir1 = in.get_vector();
+    p.m_lateralFrictionDir2 = in.get_vector();
+    p.m_userPersistentData = nullptr;
+    return p;
+}
+
+struct SavedManifold {
+    int body0 = 0, body1 = 0;  // collider indices
+    double breaking_threshold = 0, processing_threshold = 0;
+    int companion_a = 0, companion_b = 0;
+    std::vector<btManifoldPoint> points;
+};
+
 }  // namespace
 
 BulletWorld::BulletWorld(const RobotModel& model) : model_(model) {
@@ -38,8 +122,8 @@ BulletWorld::BulletWorld(const RobotModel& model) : model_(model) {
     broadphase->setVelocityPrediction(0);
     broadphase_ = std::move(broadphase);
     solver_ = std::make_unique<btMultiBodyConstraintSolver>();
-    world_ = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher_.get(), broadphase_.get(),
-                                                        solver_.get(), config_.get());
+    world_ = std::make_unique<StatefulWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(),
+                                             config_.get());
     world_->setGravity(btVector3(0, 0, kGravity));
     btContactSolverInfo& info = world_->getSolverInfo();
     info.m_numIterations = 5;
@@ -231,6 +315,144 @@ btVector3 BulletWorld::link_linear_velocity(int link) {
     // Link-frame velocities of the tree, rotated into the world (as getLinkState does).
     robot_->compTreeLinkVelocities(scratch_omega_.data(), scratch_vel_.data());
     return robot_->getLink(link).m_cachedWorldTransform.getBasis() * scratch_vel_[link + 1];
+}
+
+int BulletWorld::collider_index(const btCollisionObject* object) const {
+    for (size_t i = 0; i < colliders_.size(); ++i) {
+        if (colliders_[i].get() == object) return static_cast<int>(i);
+    }
+    throw std::logic_error("contact manifold on an object of another world");
+}
+
+void BulletWorld::save_state(StateWriter& out, bool with_contacts) const {
+    out.put(kWorldTag);
+    out.put(static_cast<int32_t>(robot_->getNumLinks()));
+    out.put(static_cast<int32_t>(robot_->getNumDofs()));
+    out.put(static_cast<int32_t>(colliders_.size()));
+    out.put_vector(robot_->getBasePos());
+    out.put_quaternion(robot_->getWorldToBaseRot());
+    const btScalar* vel = robot_->getVelocityVector();
+    for (int i = 0; i < 6 + robot_->getNumDofs(); ++i) out.put(static_cast<double>(vel[i]));
+    for (int i = 0; i < robot_->getNumLinks(); ++i) {
+        if (robot_->getLink(i).m_dofCount == 1)
+            out.put(static_cast<double>(robot_->getJointPos(i)));
+    }
+    out.put(static_cast<double>(static_cast<const StatefulWorld&>(*world_).local_time()));
+
+    btCollisionDispatcher* dispatcher = dispatcher_.get();
+    const int n = with_contacts ? dispatcher->getNumManifolds() : 0;
+    out.put(static_cast<int32_t>(n));
+    for (int i = 0; i < n; ++i) {
+        const btPersistentManifold* m = dispatcher->getManifoldByIndexInternal(i);
+        out.put(static_cast<int32_t>(collider_index(m->getBody0())));
+        out.put(static_cast<int32_t>(collider_index(m->getBody1())));
+        out.put(static_cast<double>(m->getContactBreakingThreshold()));
+        out.put(static_cast<double>(m->getContactProcessingThreshold()));
+        out.put(static_cast<int32_t>(m->m_companionIdA));
+        out.put(static_cast<int32_t>(m->m_companionIdB));
+        out.put(static_cast<int32_t>(m->getNumContacts()));
+        for (int k = 0; k < m->getNumContacts(); ++k) put_point(out, m->getContactPoint(k));
+    }
+}
+
+void BulletWorld::load_state(StateReader& in) {
+    // Parse and check everything first.
+    if (in.get<uint32_t>() != kWorldTag) in.fail("corrupt physics section");
+    const int n_links = robot_->getNumLinks(), n_dofs = robot_->getNumDofs();
+    const int n_colliders = static_cast<int>(colliders_.size());
+    if (in.get<int32_t>() != n_links || in.get<int32_t>() != n_dofs ||
+        in.get<int32_t>() != n_colliders) {
+        in.fail("state of another robot (link, dof or collider count differs)");
+    }
+    const btVector3 base_pos = in.get_vector();
+    const btQuaternion base_rot = in.get_quaternion();
+    std::vector<double> vel(6 + n_dofs), pos;
+    for (double& v : vel) v = in.get<double>();
+    for (int i = 0; i < n_links; ++i) {
+        if (robot_->getLink(i).m_dofCount == 1) pos.push_back(in.get<double>());
+    }
+    const double local_time = in.get<double>();
+    const int n_manifolds = in.get_int(0, kMaxManifolds, "manifold count");
+    std::vector<SavedManifold> saved(n_manifolds);
+    for (SavedManifold& m : saved) {
+        m.body0 = in.get_int(0, n_colliders - 1, "manifold body");
+        m.body1 = in.get_int(0, n_colliders - 1, "manifold body");
+        m.breaking_threshold = in.get<double>();
+        m.processing_threshold = in.get<double>();
+        m.companion_a = in.get<int32_t>();
+        m.companion_b = in.get<int32_t>();
+        const int n_points = in.get_int(0, MANIFOLD_CACHE_SIZE, "contact point count");
+        for (int k = 0; k < n_points; ++k) m.points.push_back(get_point(in));
+    }
+    in.expect_end();
+
+    // The bodies: set exactly (no conversion through matrices), then the link and collider
+    // transforms derived from them, as a step leaves them.
+    robot_->setBasePos(base_pos);
+    robot_->setWorldToBaseRot(base_rot);
+    robot_->setBaseOmega(btVector3(vel[0], vel[1], vel[2]));
+    robot_->setBaseVel(btVector3(vel[3], vel[4], vel[5]));
+    for (int i = 0, k = 0; i < n_links; ++i) {
+        const btMultibodyLink& link = robot_->getLink(i);
+        if (link.m_dofCount != 1) continue;
+        robot_->setJointPos(i, pos[k++]);
+        robot_->setJointVel(i, vel[6 + link.m_dofOffset]);
+    }
+    robot_->clearForcesAndTorques();
+    robot_->clearConstraintForces();
+    robot_->forwardKinematics(scratch_q_, scratch_m_);
+    robot_->updateCollisionObjectWorldTransforms(scratch_q_, scratch_m_);
+    static_cast<StatefulWorld&>(*world_).set_local_time(local_time);
+
+    // The contact manifolds: let collision detection create the pairs, algorithms and manifolds
+    // this world would have (the robot-floor pairs, which persist), then put them in the saved
+    // dispatcher order (the solver visits manifolds in that order) and overwrite their contents.
+    world_->updateAabbs();
+    world_->computeOverlappingPairs();
+    dispatcher_->dispatchAllCollisionPairs(broadphase_->getOverlappingPairCache(),
+                                           world_->getDispatchInfo(), dispatcher_.get());
+    const int n_have = dispatcher_->getNumManifolds();
+    btPersistentManifold** array = dispatcher_->getInternalManifoldPointer();
+    std::vector<btPersistentManifold*> have(array, array + n_have), order;
+    std::vector<bool> used(n_have, false);
+    for (const SavedManifold& m : saved) {
+        int found = -1;
+        for (int j = 0; j < n_have && found < 0; ++j) {
+            if (!used[j] && collider_index(have[j]->getBody0()) == m.body0 &&
+                collider_index(have[j]->getBody1()) == m.body1) {
+                found = j;
+            }
+        }
+        if (found < 0) {
+            throw std::runtime_error("physics state: no contact manifold between colliders " +
+                                     std::to_string(m.body0) + " and " + std::to_string(m.body1) +
+                                     " in this world");
+        }
+        used[found] = true;
+        order.push_back(have[found]);
+    }
+    for (int j = 0; j < n_have; ++j) {
+        if (!used[j]) {
+            have[j]->clearManifold();  // not in the saved world (yet): no points
+            order.push_back(have[j]);
+        }
+    }
+    for (int i = 0; i < n_have; ++i) {
+        array[i] = order[i];
+        array[i]->m_index1a = i;
+    }
+    for (int i = 0; i < n_manifolds; ++i) {
+        btPersistentManifold* m = array[i];
+        const SavedManifold& s = saved[i];
+        m->setContactBreakingThreshold(s.breaking_threshold);
+        m->setContactProcessingThreshold(s.processing_threshold);
+        m->m_companionIdA = s.companion_a;
+        m->m_companionIdB = s.companion_b;
+        m->setNumContacts(static_cast<int>(s.points.size()));
+        for (size_t k = 0; k < s.points.size(); ++k) {
+            m->getContactPoint(static_cast<int>(k)) = s.points[k];
+        }
+    }
 }
 
 }  // namespace acerac::envs::bullet

@@ -27,6 +27,9 @@ class btMultiBodyLinkCollider;
 
 namespace acerac::envs::bullet {
 
+class StateReader;
+class StateWriter;
+
 // PyBullet's pair filter: a pair passes if either proxy's group meets the other's mask (Bullet's
 // own rule requires both).
 struct OrCollisionFilter : public btOverlapFilterCallback {
@@ -69,9 +72,20 @@ class BulletWorld {
     btQuaternion link_orientation(int link) const;
     btVector3 link_linear_velocity(int link);
 
+    // The dynamic state later steps depend on: the robot's base pose and velocity, joint
+    // positions and velocities, the world's substep time accumulator and (with_contacts) every
+    // persistent contact manifold in the dispatcher's order, with all point data (local and world
+    // points, warm-start impulses, friction directions, lifetimes, ...).
+    void save_state(StateWriter& out, bool with_contacts = true) const;
+    // Restores what save_state wrote, reading `in` to its end. Everything is parsed and checked
+    // before anything changes (except that a saved manifold this world cannot hold is found only
+    // after the bodies are set); throws std::runtime_error on malformed bytes or another robot.
+    void load_state(StateReader& in);
+
   private:
     void build_floor();
     void build_robot();
+    int collider_index(const btCollisionObject* object) const;
 
     RobotModel model_;
     OrCollisionFilter filter_;

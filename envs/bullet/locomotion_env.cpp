@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
+
+#include "envs/bullet/state_bytes.h"
 
 namespace acerac::envs::bullet {
 namespace {
@@ -66,6 +69,9 @@ float clip_obs(float v) {
 }
 
 bool starts_with(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+constexpr char kStateMagic[] = "acerac.bullet.locomotion";
+constexpr uint32_t kStateVersion = 1;
 
 std::string robot_path(const std::string& file) {
     if (file.find('/') != std::string::npos) return file;
@@ -311,6 +317,81 @@ void LocomotionEnv::calc_state(float* obs) {
     for (int i = 0; i < 8; ++i) obs[i] = clip_obs(static_cast<float>(more[i]));
     float* feet = obs + 8 + 2 * n;
     for (size_t i = 0; i < feet_contact_.size(); ++i) feet[i] = feet_contact_[i];
+}
+
+bool LocomotionEnv::save_state_without_contacts(std::string& bytes) const {
+    save_contacts_ = false;
+    const bool ok = save_state(bytes);
+    save_contacts_ = true;
+    return ok;
+}
+
+bool LocomotionEnv::do_save_state(std::string& bytes) const {
+    StateWriter out(bytes);
+    out.put_string(kStateMagic);
+    out.put(kStateVersion);
+    out.put_string(config_.name);
+    out.put(static_cast<int32_t>(time_scale_));
+    out.put(static_cast<int32_t>(spec_.obs_dim));
+    out.put(static_cast<int32_t>(spec_.act_dim));
+    std::ostringstream rng_text;
+    rng_text << rng_;
+    out.put_string(rng_text.str());
+    out.put(static_cast<uint8_t>(floor_in_parts_));
+    out.put(static_cast<uint8_t>(initial_z_set_));
+    out.put(initial_z_);
+    out.put(potential_);
+    out.put(walk_target_dist_);
+    out.put(pitch_);
+    out.put(static_cast<int32_t>(joints_at_limit_));
+    for (float f : feet_contact_) out.put(f);
+    for (float v : joint_speeds_) out.put(v);
+    world_->save_state(out, save_contacts_);
+    return true;
+}
+
+bool LocomotionEnv::do_load_state(const std::string& bytes) {
+    StateReader in(bytes, config_.name + " state");
+    if (in.get_string(64) != kStateMagic) in.fail("not a Bullet locomotion env state");
+    const uint32_t version = in.get<uint32_t>();
+    if (version != kStateVersion) in.fail("unsupported state version " + std::to_string(version));
+    const std::string name = in.get_string(256);
+    if (name != config_.name) in.fail("state of env \"" + name + "\", cannot load it here");
+    const int time_scale = in.get<int32_t>();
+    if (time_scale != time_scale_) {
+        in.fail("state of time scale " + std::to_string(time_scale) + ", this env has " +
+                std::to_string(time_scale_));
+    }
+    if (in.get<int32_t>() != spec_.obs_dim || in.get<int32_t>() != spec_.act_dim) {
+        in.fail("observation or action size differs");
+    }
+    std::mt19937_64 rng;
+    std::istringstream rng_text(in.get_string(1 << 16));
+    rng_text >> rng;
+    if (rng_text.fail()) in.fail("corrupt random generator state");
+    const bool floor_in_parts = in.get_bool();
+    const bool initial_z_set = in.get_bool();
+    const double initial_z = in.get<double>();
+    const double potential = in.get<double>();
+    const double walk_target_dist = in.get<double>();
+    const double pitch = in.get<double>();
+    const int joints_at_limit = in.get_int(0, spec_.act_dim, "joints at limit");
+    std::vector<float> feet(feet_contact_.size()), speeds(joint_speeds_.size());
+    for (float& f : feet) f = in.get<float>();
+    for (float& v : speeds) v = in.get<float>();
+    world_->load_state(in);  // parses and checks the rest before changing anything
+
+    rng_ = rng;
+    floor_in_parts_ = floor_in_parts;
+    initial_z_set_ = initial_z_set;
+    initial_z_ = initial_z;
+    potential_ = potential;
+    walk_target_dist_ = walk_target_dist;
+    pitch_ = pitch;
+    joints_at_limit_ = joints_at_limit;
+    feet_contact_ = feet;
+    joint_speeds_ = speeds;
+    return true;
 }
 
 }  // namespace acerac::envs::bullet

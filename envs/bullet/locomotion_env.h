@@ -51,11 +51,19 @@ class LocomotionEnv : public Env {
     const LocomotionConfig& config() const { return config_; }
     // Stepping the physics alone (torques from `action`), for the benchmark.
     void physics_step(const double* action);
+    // Diagnostics: save_state without the solver's contact manifolds (a load then leaves them
+    // empty), to show that exact continuation needs them. Not for concurrent use on one env.
+    bool save_state_without_contacts(std::string& bytes) const;
 
   protected:
     void do_reset(std::optional<uint64_t> seed, float* obs) override;
     StepOutcome do_step(const double* action, float* obs, double* reward_terms) override;
     bool do_reset_to_joint_positions(const std::vector<double>& qpos, float* obs) override;
+    // State bytes: a header (magic, format version, env name, time scale, sizes), the env's own
+    // fields (RNG, potential, previous feet contacts, first-reset flag, ...), then the physics
+    // (BulletWorld::save_state).
+    bool do_save_state(std::string& bytes) const override;
+    bool do_load_state(const std::string& bytes) override;
 
   private:
     struct OrderedJoint {
@@ -83,6 +91,7 @@ class LocomotionEnv : public Env {
     int torso_link_ = -1;
     std::mt19937_64 rng_;
     bool floor_in_parts_ = false;  // false until the first reset is done (PyBullet quirk)
+    mutable bool save_contacts_ = true;
 
     // State shared between calc_state and the reward, as in PyBullet's WalkerBase.
     std::vector<float> feet_contact_;
