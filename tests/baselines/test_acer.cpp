@@ -31,11 +31,14 @@ acer::Trajectories windows(const ReplayStorage& s, std::vector<int64_t> starts, 
     return acer::trajectory_windows(s, rows, torch::zeros_like(rows), m);
 }
 
-// Pendulum settings, documented: the paper's 1e-5 step-sizes are tuned for 3M-step Bullet runs;
-// Pendulum within a CI budget needs larger steps. Everything else is the appendix's.
+// Pendulum settings, documented: the same changes as the ACERAC agent's Pendulum config
+// (experiments/configs/acerac/Pendulum.ini), so the two are compared on equal terms. 200-step
+// episodes with rewards down to -16 per step need far larger step-sizes than the paper's 1e-5 for
+// 3M-step Bullet runs, and 64-unit layers suffice for a 3-d observation (and keep the 256 x 11
+// states per minibatch inside the CI budget). Everything else is the appendix's.
 AcerOptions pendulum_options() {
     AcerOptions o;
-    o.actor_lr(1e-4).critic_lr(1e-4);
+    o.actor_lr(3e-4).critic_lr(1e-3).hidden({64, 64});
     return o;
 }
 

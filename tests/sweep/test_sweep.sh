@@ -1,0 +1,124 @@
+#!/usr/bin/env bash
+# scripts/sweep through the local process pool and through a real single-node Slurm (slurm-wlm +
+# munge started here, stopped on exit), then scripts/plot on the result.
+# usage: test_sweep.sh path/to/acerac
+set -u
+bin=$(readlink -f "${1:?usage: test_sweep.sh path/to/acerac}")
+root=$(cd "$(dirname "$0")/../.." && pwd)
+tmp=$(mktemp -d)
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+pass() { echo "ok: $*"; }
+algos=random
+"$bin" train --algo sac --env Pendulum --help > /dev/null 2>&1 && algos=random,sac
+grid=(--algos $algos --envs Pendulum --seeds 0-1 --bin "$bin")
+train=(-- --steps 400 --eval-every 200 --eval-episodes 1)
+want_runs=$(( $(echo $algos | tr ',' '\n' | wc -l) * 2 ))
+
+check_sweep() {  # dir label
+    local n=0
+    for r in "$1"/Pendulum/*/seed*; do
+        [ -f "$r/DONE" ] && [ "$(grep -c . "$r/results.csv")" -eq 4 ] && n=$((n + 1))
+    done
+    [ $n -eq $want_runs ] && pass "$2: $n runs complete" || fail "$2: $n of $want_runs runs complete"
+}
+
+# --- local pool
+"$root/scripts/sweep" "${grid[@]}" --out "$tmp/local" -j 2 "${train[@]}" > "$tmp/local.out" 2>&1 \
+    || fail "local sweep failed: $(tail -3 "$tmp/local.out")"
+check_sweep "$tmp/local" "local sweep"
+# Seeds differ, the same seed reproduces.
+a=$(cut -d, -f2 "$tmp/local/Pendulum/random/seed0/results.csv" | tail -1)
+b=$(cut -d, -f2 "$tmp/local/Pendulum/random/seed1/results.csv" | tail -1)
+[ "$a" != "$b" ] && pass "seeds give different runs" || fail "seed0 and seed1 identical"
+# A second call skips finished runs and resumes an unfinished one.
+rm "$tmp/local/Pendulum/random/seed1/DONE"
+"$root/scripts/sweep" "${grid[@]}" --out "$tmp/local" -j 2 "${train[@]}" > "$tmp/local2.out" 2>&1
+grep -q "skip (done)" "$tmp/local/logs/Pendulum_random_seed0.log" && pass "finished runs skipped" || fail "no skip"
+grep -q "run already complete\|resumed\|eval @ 400" "$tmp/local/logs/Pendulum_random_seed1.log" \
+    && [ -f "$tmp/local/Pendulum/random/seed1/DONE" ] && pass "unfinished run continued" || fail "unfinished run not continued"
+"$root/scripts/sweep" --algos random --envs Pendulum --seeds x --out "$tmp/bad" --bin "$bin" > /dev/null 2> "$tmp/err"
+[ $? -ne 0 ] && grep -q "bad seed 'x'" "$tmp/err" && pass "bad seed list rejected" || fail "bad seeds: $(cat "$tmp/err")"
+
+# --- plot
+if python3 -c "import matplotlib" 2> /dev/null; then
+    "$root/scripts/plot" "$tmp/local" > "$tmp/plot.out" 2>&1 || fail "plot failed: $(tail -3 "$tmp/plot.out")"
+    [ -s "$tmp/local/learning_curves.png" ] && head -c 8 "$tmp/local/learning_curves.png" | grep -q PNG \
+        && pass "plot wrote learning_curves.png" || fail "no learning_curves.png"
+    [ -s "$tmp/local/smoothness.png" ] && pass "plot wrote smoothness.png" || fail "no smoothness.png"
+    grep -q "^Pendulum *random *2" "$tmp/plot.out" && grep -q "IQM" "$tmp/plot.out" \
+        && pass "plot printed the final-return table" || fail "plot table: $(cat "$tmp/plot.out")"
+else
+    echo "skip: python3-matplotlib missing (scripts/setup installs it)"
+fi
+
+# --- Slurm (a real single-node cluster; recipe in the project's notes)
+cleanup() {
+    if [ -n "${SLURM_CONF:-}" ]; then scontrol shutdown > /dev/null 2>&1; fi
+    for p in ${CPID:-} ${DPID:-}; do
+        for _ in $(seq 1 50); do kill -0 $p 2> /dev/null || break; sleep 0.1; done
+        kill -9 $p 2> /dev/null
+    done
+    if [ -n "${MPID:-}" ]; then kill $MPID 2> /dev/null; fi
+    rm -rf "$tmp"
+}
+trap cleanup EXIT
+if command -v slurmctld > /dev/null && command -v munged > /dev/null && [ "$(id -u)" -eq 0 ]; then
+    s=$tmp/slurm; mkdir -p $s/state $s/spool $s/log
+    install -d -o munge -g munge -m 0755 /run/munge
+    [ -f /etc/munge/munge.key ] || runuser -u munge -- mungekey --create > /dev/null
+    if [ ! -S /run/munge/munge.socket.2 ] || ! munge -n > /dev/null 2>&1; then
+        runuser -u munge -- /usr/sbin/munged && MPID=$(cat /run/munge/munged.pid)
+    fi
+    cat > $s/slurm.conf <<CONF
+ClusterName=ci
+SlurmctldHost=localhost
+SlurmUser=root
+AuthType=auth/munge
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+SchedulerParameters=batch_sched_delay=0
+ReturnToService=2
+MailProg=/bin/true
+StateSaveLocation=$s/state
+SlurmdSpoolDir=$s/spool
+SlurmctldPidFile=$s/slurmctld.pid
+SlurmdPidFile=$s/slurmd.pid
+SlurmctldLogFile=$s/log/slurmctld.log
+SlurmdLogFile=$s/log/slurmd.log
+NodeName=localhost CPUs=$(nproc) State=UNKNOWN
+PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
+CONF
+    export SLURM_CONF=$s/slurm.conf
+    slurmctld -D > $s/ctld.err 2>&1 & CPID=$!
+    slurmd -D > $s/slurmd.err 2>&1 & DPID=$!
+    for _ in $(seq 1 100); do [ "$(sinfo -h -o %T 2> /dev/null)" = idle ] && break; sleep 0.2; done
+    if [ "$(sinfo -h -o %T 2> /dev/null)" = idle ]; then
+        pass "single-node Slurm is up"
+        timeout 300 "$root/scripts/sweep" "${grid[@]}" --out "$tmp/slurm_sweep" --slurm --wait \
+            "${train[@]}" > "$tmp/slurm.out" 2>&1 || fail "slurm sweep failed: $(tail -3 "$tmp/slurm.out")"
+        grep -q "submitted Slurm array" "$tmp/slurm.out" && pass "sweep submitted a job array" || fail "no array: $(cat "$tmp/slurm.out")"
+        job=$(grep -o "array [0-9]*" "$tmp/slurm.out" | awk '{print $2}')
+        ok=$(scontrol show job "$job" 2> /dev/null | grep -c "JobState=COMPLETED")
+        [ "$ok" -eq $want_runs ] && pass "all $ok array tasks COMPLETED" || fail "$ok of $want_runs tasks completed"
+        check_sweep "$tmp/slurm_sweep" "slurm sweep"
+        # Same run folders and numbers as the local pool.
+        for r in "$tmp"/local/Pendulum/*/seed0; do
+            rel=${r#$tmp/local/}
+            cut -d, -f1-4 "$r/results.csv" | cmp -s - <(cut -d, -f1-4 "$tmp/slurm_sweep/$rel/results.csv") \
+                || fail "slurm and local differ for $rel"
+        done
+        pass "slurm runs equal the local ones"
+    else
+        fail "Slurm did not come up: $(tail -3 $s/ctld.err $s/slurmd.err)"
+    fi
+else
+    echo "skip: Slurm test needs root and slurm-wlm + munge (scripts/setup installs them)"
+fi
+
+echo "$fails failure(s)"
+[ $fails -eq 0 ]
