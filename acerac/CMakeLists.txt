@@ -11,11 +11,13 @@ add_library(acerac_core
     core/mlp.cpp
     core/replay.cpp
     core/run_files.cpp
+    core/smoothness.cpp
     core/thread_pool.cpp
     core/trainer.cpp
     core/vec_env.cpp)
 add_library(acerac::core ALIAS acerac_core)
-target_link_libraries(acerac_core PUBLIC acerac::env_core acerac::torch spdlog::spdlog Threads::Threads)
+target_link_libraries(acerac_core PUBLIC acerac::env_core acerac::torch spdlog::spdlog Threads::Threads
+    PRIVATE Eigen3::Eigen)
 # LibTorch headers dominate compile time; one precompiled header shared by every torch target.
 target_precompile_headers(acerac_core PRIVATE core/torch_pch.h)
 acerac_set_warnings(acerac_core)

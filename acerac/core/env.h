@@ -3,8 +3,10 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -57,6 +59,26 @@ class Env {
 
     int elapsed_steps() const { return elapsed_steps_; }
 
+    // Everything later steps depend on (physics state including solver caches, RNG, counters),
+    // so that a restored env continues bit-identically: checkpoints of interrupted runs use it.
+    // Returns false when the env cannot do that.
+    bool save_state(std::string& bytes) const {
+        bytes.assign(reinterpret_cast<const char*>(&elapsed_steps_), sizeof elapsed_steps_);
+        return do_save_state(bytes);
+    }
+    // Restores what save_state wrote; throws std::runtime_error on malformed bytes.
+    bool load_state(const std::string& bytes) {
+        if (bytes.size() < sizeof elapsed_steps_) {
+            throw std::runtime_error("env state of " + std::to_string(bytes.size()) +
+                                     " bytes is truncated");
+        }
+        int elapsed = 0;
+        std::memcpy(&elapsed, bytes.data(), sizeof elapsed);
+        if (!do_load_state(bytes.substr(sizeof elapsed_steps_))) return false;
+        elapsed_steps_ = elapsed;  // only once the env accepted the bytes
+        return true;
+    }
+
     // Names of the joints a state reset addresses, in the order reset_to_joint_positions reads
     // them (empty when the env does not support it).
     virtual std::vector<std::string> joint_names() const { return {}; }
@@ -73,6 +95,10 @@ class Env {
     virtual void do_reset(std::optional<uint64_t> seed, float* obs) = 0;
     // Returns reward and terminated; `truncated` is set by step().
     virtual StepOutcome do_step(const double* action, float* obs, double* reward_terms) = 0;
+    // Append the env's own state to bytes / restore it from bytes (the base class's counter is
+    // already handled). Default: unsupported.
+    virtual bool do_save_state(std::string& /*bytes*/) const { return false; }
+    virtual bool do_load_state(const std::string& /*bytes*/) { return false; }
     virtual bool do_reset_to_joint_positions(const std::vector<double>& /*qpos*/, float* /*obs*/) {
         return false;
     }

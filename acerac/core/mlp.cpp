@@ -1,7 +1,9 @@
 #include "acerac/core/mlp.h"
 
+#include <immintrin.h>
 #include <torch/torch.h>
 
+#include <Eigen/Core>
 #include <cmath>
 #include <stdexcept>
 
@@ -23,8 +25,62 @@ void normc_(torch::Tensor weight, double scale) {
     weight.copy_(w);
 }
 
-// Single-threaded float loops; auto-vectorised at -O2/-O3. tanh via std::tanh is accurate; the
-// gain is from fusing the bias add and avoiding LibTorch's slow kernel.
+// tanh(x + b) row by row. Eigen's rational tanh (clamp to ±7.9053, odd degree-13 over even
+// degree-6 polynomial, max error ~3e-7). The build targets baseline x86-64 (SSE2), where Eigen's
+// version takes ~1 ms per 1280x256 here (a std::tanh loop ~20 ms, LibTorch's kernel ~0.8 ms). The
+// same polynomials in AVX2/FMA with a Newton-refined reciprocal take ~0.1 ms; they are used when
+// the CPU has AVX2 and FMA (checked at run time), Eigen otherwise.
+constexpr float kTanhClamp = 7.90531110763549805f;
+constexpr float kTanhP[7] = {-2.76076847742355e-16f, 2.00018790482477e-13f, -8.60467152213735e-11f,
+                             5.12229709037114e-08f,  1.48572235717979e-05f, 6.37261928875436e-04f,
+                             4.89352455891786e-03f};
+constexpr float kTanhQ[4] = {1.19825839466702e-06f, 1.18534705686654e-04f, 2.26843463243900e-03f,
+                             4.89352518554385e-03f};
+
+void bias_tanh_eigen(const float* xp, const float* bp, float* yp, int64_t rows, int64_t cols) {
+    using RowMajor = Eigen::Array<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    Eigen::Map<const RowMajor> xm(xp, rows, cols);
+    Eigen::Map<const Eigen::Array<float, 1, Eigen::Dynamic>> bm(bp, cols);
+    Eigen::Map<RowMajor> ym(yp, rows, cols);
+    ym = (xm.rowwise() + bm).tanh();
+}
+
+__attribute__((target("avx2,fma"))) void bias_tanh_avx2(const float* xp, const float* bp, float* yp,
+                                                        int64_t rows, int64_t cols) {
+    const __m256 hi = _mm256_set1_ps(kTanhClamp), lo = _mm256_set1_ps(-kTanhClamp);
+    const __m256 two = _mm256_set1_ps(2.0f);
+    const int64_t vec_cols = cols - cols % 8;
+    for (int64_t r = 0; r < rows; ++r) {
+        const float* xr = xp + r * cols;
+        float* yr = yp + r * cols;
+        for (int64_t c = 0; c < vec_cols; c += 8) {
+            __m256 v = _mm256_add_ps(_mm256_loadu_ps(xr + c), _mm256_loadu_ps(bp + c));
+            v = _mm256_min_ps(_mm256_max_ps(v, lo), hi);
+            const __m256 x2 = _mm256_mul_ps(v, v);
+            __m256 p = _mm256_set1_ps(kTanhP[0]);
+            for (int i = 1; i < 7; ++i) p = _mm256_fmadd_ps(p, x2, _mm256_set1_ps(kTanhP[i]));
+            p = _mm256_mul_ps(p, v);
+            __m256 q = _mm256_set1_ps(kTanhQ[0]);
+            for (int i = 1; i < 4; ++i) q = _mm256_fmadd_ps(q, x2, _mm256_set1_ps(kTanhQ[i]));
+            __m256 inv = _mm256_rcp_ps(q);  // ~12 bits, then one Newton step: ~23 bits
+            inv = _mm256_mul_ps(inv, _mm256_fnmadd_ps(q, inv, two));
+            _mm256_storeu_ps(yr + c, _mm256_mul_ps(p, inv));
+        }
+        if (vec_cols < cols) {
+            bias_tanh_eigen(xr + vec_cols, bp + vec_cols, yr + vec_cols, 1, cols - vec_cols);
+        }
+    }
+}
+
+void bias_tanh(const float* xp, const float* bp, float* yp, int64_t rows, int64_t cols) {
+    static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    if (avx2) {
+        bias_tanh_avx2(xp, bp, yp, rows, cols);
+    } else {
+        bias_tanh_eigen(xp, bp, yp, rows, cols);
+    }
+}
+
 class FusedBiasTanh : public torch::autograd::Function<FusedBiasTanh> {
   public:
     static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
@@ -36,11 +92,7 @@ class FusedBiasTanh : public torch::autograd::Function<FusedBiasTanh> {
         const float* xp = xc.data_ptr<float>();
         const float* bp = bc.data_ptr<float>();
         float* yp = y.data_ptr<float>();
-        for (int64_t r = 0; r < rows; ++r) {
-            const float* xr = xp + r * cols;
-            float* yr = yp + r * cols;
-            for (int64_t c = 0; c < cols; ++c) yr[c] = std::tanh(xr[c] + bp[c]);
-        }
+        bias_tanh(xp, bp, yp, rows, cols);
         ctx->save_for_backward({y});
         return y;
     }
@@ -53,7 +105,9 @@ class FusedBiasTanh : public torch::autograd::Function<FusedBiasTanh> {
         const float* yp = y.data_ptr<float>();
         const float* gp = g.data_ptr<float>();
         float* op = gx.data_ptr<float>();
-        for (int64_t i = 0; i < rows * cols; ++i) op[i] = gp[i] * (1.0f - yp[i] * yp[i]);
+        Eigen::Map<const Eigen::ArrayXf> ym(yp, rows * cols), gm(gp, rows * cols);
+        Eigen::Map<Eigen::ArrayXf> om(op, rows * cols);
+        om = gm * (1.0f - ym.square());
         return {gx, gx.sum(0)};
     }
 };

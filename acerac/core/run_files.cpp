@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -59,15 +60,26 @@ void CsvTable::flush() const {
     write_file_atomic(path_, text);
 }
 
-void CsvTable::load_existing() {
+void CsvTable::load_existing(bool any_header) {
     std::istringstream in(read_file(path_));
     std::string line;
-    if (!std::getline(in, line) || trim(line) != join(columns_, ",")) {
+    if (!std::getline(in, line)) throw std::runtime_error(path_ + ": empty file");
+    if (any_header) {
+        columns_ = split(trim(line), ',');
+    } else if (trim(line) != join(columns_, ",")) {
         throw std::runtime_error(path_ + ": unexpected header");
     }
     rows_.clear();
     while (std::getline(in, line))
         if (!trim(line).empty()) rows_.push_back(trim(line));
+}
+
+void CsvTable::keep_rows_until(double last) {
+    std::vector<std::string> kept;
+    for (const auto& r : rows_) {
+        if (std::strtod(r.c_str(), nullptr) <= last) kept.push_back(r);
+    }
+    rows_ = std::move(kept);
 }
 
 }  // namespace acerac

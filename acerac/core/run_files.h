@@ -19,8 +19,11 @@ class CsvTable {
     void add_row(const std::vector<double>& values);
     size_t rows() const { return rows_.size(); }
     void flush() const;
-    // Rows already on disk (for resuming); checks the header matches.
-    void load_existing();
+    // Rows already on disk (for resuming); checks the header matches, or adopts the file's
+    // header when any_header is set.
+    void load_existing(bool any_header = false);
+    // Drops rows whose first column is > last (rows written after a checkpoint).
+    void keep_rows_until(double last);
 
   private:
     std::string path_;

@@ -4,10 +4,12 @@
 #include <torch/torch.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
-#include <map>
+#include <filesystem>
 #include <stdexcept>
 
 #include "acerac/core/run_files.h"
@@ -16,6 +18,9 @@
 namespace acerac {
 
 namespace {
+
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -51,54 +56,82 @@ struct MetricAccumulator {
     }
 };
 
+torch::Tensor to_tensor(const std::vector<float>& v) {
+    return torch::tensor(v.empty() ? std::vector<float>{} : v, torch::kFloat32);
+}
+
+std::vector<float> to_vector(const torch::Tensor& t) {
+    auto c = t.contiguous();
+    return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+}
+
 }  // namespace
 
 void TrainOptions::validate() const {
-    auto positive = [](const char* name, int64_t v, int64_t min) {
+    auto at_least = [](const char* name, int64_t v, int64_t min) {
         if (v < min) {
             throw std::invalid_argument("--" + kebab(name) + " must be >= " + std::to_string(min) +
                                         " (got " + std::to_string(v) + ")");
         }
     };
-    positive("steps", steps_, 0);
-    positive("seed", seed_, 0);
-    positive("eval_every", eval_every_, 1);
-    positive("eval_episodes", eval_episodes_, 1);
-    positive("num_envs", num_envs_, 1);
-    positive("env_threads", env_threads_, 1);
-    positive("log_every", log_every_, 1);
-    positive("time_scale", time_scale_, 1);
+    at_least("steps", steps_, 0);
+    at_least("seed", seed_, 0);
+    at_least("eval_every", eval_every_, 1);
+    at_least("eval_episodes", eval_episodes_, 1);
+    at_least("num_envs", num_envs_, 1);
+    at_least("env_threads", env_threads_, 1);
+    at_least("log_every", log_every_, 1);
+    at_least("checkpoint_every", checkpoint_every_, 0);
+    at_least("time_scale", time_scale_, 1);
+    if (!(smoothness_cutoff_hz_ > 0)) {
+        throw std::invalid_argument("--smoothness-cutoff-hz must be > 0 (got " +
+                                    format_double(smoothness_cutoff_hz_) + ")");
+    }
 }
 
 const std::vector<std::string>& results_columns() {
-    static const std::vector<std::string> cols = {
-        "time_step", "eval_return_mean", "eval_return_std", "eval_length_mean", "wall_time_s"};
+    static const std::vector<std::string> cols = {"time_step",
+                                                  "eval_return_mean",
+                                                  "eval_return_std",
+                                                  "eval_length_mean",
+                                                  "wall_time_s",
+                                                  "eval_action_msd",
+                                                  "eval_action_hf_power",
+                                                  "train_action_msd",
+                                                  "train_action_hf_power"};
     return cols;
 }
 
-EvalResult evaluate(Agent& agent, VecEnv& env, int episodes, uint64_t seed) {
+EvalResult evaluate(Agent& agent, VecEnv& env, int episodes, uint64_t seed,
+                    double smoothness_cutoff_hz) {
     if (env.num_envs() < episodes) throw std::logic_error("evaluate: too few env slots");
     torch::NoGradGuard no_grad;
     env.reset(seed);
     const int n = env.num_envs();
+    const int d = env.spec().act_dim;
     std::vector<bool> done(n, false);
     std::vector<double> returns(n, 0.0), lengths(n, 0.0);
+    std::vector<std::vector<float>> actions(n);
+    SmoothnessAccumulator smooth;
     int remaining = episodes;
     while (remaining > 0) {
-        torch::Tensor actions = agent.act(env.obs(), env.episode_start(), ActMode::kDeterministic);
-        const StepBatch& b = env.step(actions);
-        auto reward = b.reward.accessor<float, 1>();
+        torch::Tensor a = agent.act(env.obs(), env.episode_start(), ActMode::kDeterministic);
+        const StepBatch& b = env.step(a);
+        auto act = b.action.accessor<float, 2>();
         auto term = b.terminated.accessor<bool, 1>();
         auto trunc = b.truncated.accessor<bool, 1>();
         auto ep_return = b.episode_return.accessor<double, 1>();
         auto ep_length = b.episode_length.accessor<int64_t, 1>();
         for (int i = 0; i < episodes; ++i) {
             if (done[i]) continue;
-            (void)reward;
+            for (int j = 0; j < d; ++j) actions[i].push_back(act[i][j]);
             if (term[i] || trunc[i]) {
                 done[i] = true;
                 returns[i] = ep_return[i];
                 lengths[i] = static_cast<double>(ep_length[i]);
+                smooth.add(
+                    action_smoothness(actions[i], d, env.spec().control_dt, smoothness_cutoff_hz),
+                    lengths[i]);
                 --remaining;
             }
         }
@@ -113,82 +146,190 @@ EvalResult evaluate(Agent& agent, VecEnv& env, int episodes, uint64_t seed) {
         s2 += (r.returns[i] - r.return_mean) * (r.returns[i] - r.return_mean);
     r.return_std = std::sqrt(s2 / episodes);  // population sd, as the authors' results.csv
     r.length_mean = l / episodes;
+    r.smoothness = smooth.mean();
     return r;
 }
 
-Trainer::Trainer(TrainOptions options, std::string env_name, std::unique_ptr<Agent> agent,
-                 std::string run_dir, std::shared_ptr<spdlog::logger> logger)
-    : options_(std::move(options)),
-      env_name_(std::move(env_name)),
-      agent_(std::move(agent)),
-      run_dir_(std::move(run_dir)),
-      logger_(std::move(logger)) {}
+Trainer::Trainer(TrainerSetup setup) : s_(std::move(setup)) {}
 
 TrainResult Trainer::run() {
+    const TrainOptions& o = s_.options;
     const auto t0 = std::chrono::steady_clock::now();
     EnvOptions env_options;
-    env_options.time_scale = static_cast<int>(options_.time_scale());
-    auto train_env = make_vec_env(env_name_, env_options, static_cast<int>(options_.num_envs()),
-                                  static_cast<int>(options_.env_threads()));
-    auto eval_env = make_vec_env(env_name_, env_options, static_cast<int>(options_.eval_episodes()),
-                                 static_cast<int>(options_.env_threads()));
-    const uint64_t seed = static_cast<uint64_t>(options_.seed());
+    env_options.time_scale = static_cast<int>(o.time_scale());
+    auto train_env = make_vec_env(s_.env_name, env_options, static_cast<int>(o.num_envs()),
+                                  static_cast<int>(o.env_threads()));
+    auto eval_env = make_vec_env(s_.env_name, env_options, static_cast<int>(o.eval_episodes()),
+                                 static_cast<int>(o.env_threads()));
+    const uint64_t seed = static_cast<uint64_t>(o.seed());
     // Evaluation k uses its own block of env seeds, far from the training seeds.
     const uint64_t eval_seed_base = seed + 1'000'000'000ULL;
+    const int n_envs = static_cast<int>(o.num_envs());
+    const int act_dim = train_env->spec().act_dim;
+    const double dt = train_env->spec().control_dt;
+    const std::string checkpoint_path = s_.run_dir + "/" + kCheckpointFile;
 
-    CsvTable results(run_dir_ + "/results.csv", results_columns());
+    CsvTable results(s_.run_dir + "/results.csv", results_columns());
     std::unique_ptr<CsvTable> progress;
     MetricAccumulator metrics;
     std::vector<double> recent_returns;
+    // Behaviour-policy smoothness: actions of each env's running episode, and the episodes that
+    // ended since the last evaluation.
+    std::vector<std::vector<float>> episode_actions(n_envs);
+    SmoothnessAccumulator train_smooth;
+
+    int64_t step = 0, eval_index = 0;
+    int64_t next_eval = 0, next_log = o.log_every(), next_checkpoint = o.checkpoint_every();
+    bool resumed = false;
+    if (s_.resume && std::filesystem::exists(checkpoint_path)) {
+        torch::serialize::InputArchive ar;
+        try {
+            ar.load_from(checkpoint_path);
+        } catch (const std::exception&) {
+            throw std::runtime_error("corrupt or truncated checkpoint " + checkpoint_path);
+        }
+        try {
+            c10::IValue algo, env;
+            ar.read("meta/algo", algo);
+            ar.read("meta/env", env);
+            if (algo.toStringRef() != s_.algo || env.toStringRef() != s_.env_name) {
+                throw std::runtime_error("checkpoint " + checkpoint_path + " is for --algo " +
+                                         algo.toStringRef() + " --env " + env.toStringRef() +
+                                         ", not " + s_.algo + " on " + s_.env_name);
+            }
+            torch::Tensor counters, rng, smooth_sums;
+            ar.read("loop/counters", counters);
+            auto c = counters.accessor<int64_t, 1>();
+            step = c[0], eval_index = c[1], next_eval = c[2], next_log = c[3];
+            next_checkpoint = c[4];
+            ar.read("loop/torch_rng", rng);
+            at::Generator global_rng = at::detail::getDefaultCPUGenerator();  // shared handle
+            global_rng.set_state(rng);
+            ar.read("loop/train_smoothness", smooth_sums);
+            train_smooth.set_raw({smooth_sums[0].item<double>(), smooth_sums[1].item<double>(),
+                                  smooth_sums[2].item<double>()});
+            for (int i = 0; i < n_envs; ++i) {
+                torch::Tensor a;
+                ar.read("loop/episode_actions" + std::to_string(i), a);
+                episode_actions[i] = to_vector(a);
+            }
+            torch::serialize::InputArchive env_ar, agent_ar;
+            ar.read("train_env", env_ar);
+            train_env->load(env_ar);
+            ar.read("agent", agent_ar);
+            s_.agent->load(agent_ar);
+        } catch (const c10::Error& e) {
+            throw std::runtime_error("checkpoint " + checkpoint_path +
+                                     " does not match this run: " + e.what_without_backtrace());
+        }
+        results.load_existing();
+        results.keep_rows_until(static_cast<double>(step));
+        results.flush();
+        const std::string progress_path = s_.run_dir + "/progress.csv";
+        if (std::filesystem::exists(progress_path)) {
+            progress = std::make_unique<CsvTable>(progress_path, std::vector<std::string>{});
+            progress->load_existing(/*any_header=*/true);
+            progress->keep_rows_until(static_cast<double>(step));
+            progress->flush();
+        }
+        resumed = true;
+        s_.logger->info("resumed from {} at step {}", checkpoint_path, step);
+    } else {
+        train_env->reset(seed);
+    }
+
+    auto save_checkpoint = [&]() {
+        torch::serialize::OutputArchive ar;
+        ar.write("meta/algo", c10::IValue(s_.algo));
+        ar.write("meta/env", c10::IValue(s_.env_name));
+        ar.write("loop/counters",
+                 torch::tensor({step, eval_index, next_eval, next_log, next_checkpoint}));
+        ar.write("loop/torch_rng", at::detail::getDefaultCPUGenerator().get_state());
+        ar.write("loop/train_smoothness", torch::tensor(train_smooth.raw(), torch::kFloat64));
+        for (int i = 0; i < n_envs; ++i)
+            ar.write("loop/episode_actions" + std::to_string(i), to_tensor(episode_actions[i]));
+        torch::serialize::OutputArchive env_ar, agent_ar;
+        train_env->save(env_ar);
+        ar.write("train_env", env_ar);
+        s_.agent->save(agent_ar);
+        ar.write("agent", agent_ar);
+        const std::string tmp = checkpoint_path + ".tmp";
+        ar.save_to(tmp);
+        if (std::rename(tmp.c_str(), checkpoint_path.c_str()) != 0) {
+            throw std::runtime_error("cannot write " + checkpoint_path);
+        }
+    };
 
     const bool tty = ::isatty(STDERR_FILENO);
     TrainResult out;
-    int64_t eval_index = 0;
-    auto run_eval = [&](int64_t step) {
-        EvalResult e = evaluate(*agent_, *eval_env, static_cast<int>(options_.eval_episodes()),
-                                eval_seed_base + eval_index * options_.eval_episodes());
+    auto run_eval = [&]() {
+        EvalResult e =
+            evaluate(*s_.agent, *eval_env, static_cast<int>(o.eval_episodes()),
+                     eval_seed_base + eval_index * o.eval_episodes(), o.smoothness_cutoff_hz());
         ++eval_index;
+        const SmoothnessStats ts = train_smooth.mean();
+        train_smooth.clear();
         results.add_row({static_cast<double>(step), e.return_mean, e.return_std, e.length_mean,
-                         seconds_since(t0)});
+                         seconds_since(t0), e.smoothness.msd, e.smoothness.hf_power_share, ts.msd,
+                         ts.hf_power_share});
         results.flush();
         if (tty) std::fprintf(stderr, "\r\033[K");
-        logger_->info("eval @ {} steps: return {:.2f} ± {:.2f}, length {:.1f}", step, e.return_mean,
-                      e.return_std, e.length_mean);
+        s_.logger->info("eval @ {} steps: return {:.2f} ± {:.2f}, length {:.1f}", step,
+                        e.return_mean, e.return_std, e.length_mean);
         out.last_eval = e;
     };
 
-    train_env->reset(seed);
-    run_eval(0);
-    int64_t next_eval = options_.eval_every();
-    int64_t next_log = options_.log_every();
+    g_stop_signal.store(0);
+    auto old_int = std::signal(SIGINT, on_stop_signal);
+    auto old_term = std::signal(SIGTERM, on_stop_signal);
+    struct RestoreSignals {
+        void (*i)(int);
+        void (*t)(int);
+        ~RestoreSignals() {
+            std::signal(SIGINT, i);
+            std::signal(SIGTERM, t);
+        }
+    } restore{old_int, old_term};
+
+    if (!resumed) {
+        run_eval();
+        next_eval = o.eval_every();
+    }
     auto last_log_time = std::chrono::steady_clock::now();
-    int64_t last_log_step = 0;
+    int64_t last_log_step = step;
     double last_line = 0;
-    const int64_t n_envs = options_.num_envs();
-    int64_t step = 0;
-    while (step < options_.steps()) {
+    while (step < o.steps()) {
         torch::Tensor actions =
-            agent_->act(train_env->obs(), train_env->episode_start(), ActMode::kExplore);
+            s_.agent->act(train_env->obs(), train_env->episode_start(), ActMode::kExplore);
         const StepBatch& batch = train_env->step(actions);
-        agent_->observe(batch);
+        s_.agent->observe(batch);
         step += n_envs;
         auto ep_len = batch.episode_length.accessor<int64_t, 1>();
         auto ep_ret = batch.episode_return.accessor<double, 1>();
-        for (int64_t i = 0; i < n_envs; ++i)
-            if (ep_len[i] > 0) recent_returns.push_back(ep_ret[i]);
-        if (agent_->ready_to_update()) metrics.add(agent_->update());
+        auto act = batch.action.accessor<float, 2>();
+        for (int i = 0; i < n_envs; ++i) {
+            for (int j = 0; j < act_dim; ++j) episode_actions[i].push_back(act[i][j]);
+            if (ep_len[i] > 0) {
+                recent_returns.push_back(ep_ret[i]);
+                train_smooth.add(
+                    action_smoothness(episode_actions[i], act_dim, dt, o.smoothness_cutoff_hz()),
+                    static_cast<double>(ep_len[i]));
+                episode_actions[i].clear();
+            }
+        }
+        if (s_.agent->ready_to_update()) metrics.add(s_.agent->update());
 
         if (step >= next_log) {
-            next_log += options_.log_every();
-            const double dt = seconds_since(last_log_time);
-            const double sps = dt > 0 ? (step - last_log_step) / dt : 0;
+            next_log += o.log_every();
+            const double elapsed_log = seconds_since(last_log_time);
+            const double sps = elapsed_log > 0 ? (step - last_log_step) / elapsed_log : 0;
             last_log_time = std::chrono::steady_clock::now();
             last_log_step = step;
             if (!progress) {
                 std::vector<std::string> cols = {"time_step", "steps_per_s", "train_return_mean",
                                                  "train_episodes", "wall_time_s"};
                 for (const auto& m : metrics.names) cols.push_back(m);
-                progress = std::make_unique<CsvTable>(run_dir_ + "/progress.csv", cols);
+                progress = std::make_unique<CsvTable>(s_.run_dir + "/progress.csv", cols);
             }
             double ret_mean = std::nan("");
             if (!recent_returns.empty()) {
@@ -199,30 +340,41 @@ TrainResult Trainer::run() {
             std::vector<double> row = {static_cast<double>(step), sps, ret_mean,
                                        static_cast<double>(recent_returns.size()),
                                        seconds_since(t0)};
-            for (size_t i = 0; i + 5 < progress->columns().size(); ++i)
-                row.push_back(metrics.mean(i));
+            for (size_t i = 0; row.size() < progress->columns().size(); ++i)
+                row.push_back(i < metrics.names.size() ? metrics.mean(i) : std::nan(""));
             progress->add_row(row);
             progress->flush();
             recent_returns.clear();
             metrics.clear();
-            const double eta = sps > 0 ? (options_.steps() - step) / sps : NAN;
+            const double eta = sps > 0 ? (o.steps() - step) / sps : NAN;
             const double elapsed = seconds_since(t0);
             if (tty) {
                 std::fprintf(stderr,
                              "\r\033[K%lld/%lld steps  %.0f steps/s  last eval %.1f  ETA %s",
-                             static_cast<long long>(step), static_cast<long long>(options_.steps()),
-                             sps, out.last_eval.return_mean, format_duration(eta).c_str());
+                             static_cast<long long>(step), static_cast<long long>(o.steps()), sps,
+                             out.last_eval.return_mean, format_duration(eta).c_str());
                 std::fflush(stderr);
             } else if (elapsed - last_line >= 30.0) {
                 last_line = elapsed;
-                logger_->info("{}/{} steps, {:.0f} steps/s, last eval {:.1f}, ETA {}", step,
-                              options_.steps(), sps, out.last_eval.return_mean,
-                              format_duration(eta));
+                s_.logger->info("{}/{} steps, {:.0f} steps/s, last eval {:.1f}, ETA {}", step,
+                                o.steps(), sps, out.last_eval.return_mean, format_duration(eta));
             }
         }
         if (step >= next_eval) {
-            next_eval += options_.eval_every();
-            run_eval(step);
+            next_eval += o.eval_every();
+            run_eval();
+        }
+        if (o.checkpoint_every() > 0 && step >= next_checkpoint) {
+            next_checkpoint += o.checkpoint_every();
+            save_checkpoint();
+        }
+        if (g_stop_signal.load() != 0) {
+            save_checkpoint();
+            if (tty) std::fprintf(stderr, "\r\033[K");
+            s_.logger->info("signal {}: checkpoint written at step {}; continue with --resume {}",
+                            g_stop_signal.load(), step, s_.run_dir);
+            out.interrupted = true;
+            break;
         }
     }
     if (tty) std::fprintf(stderr, "\r\033[K");

@@ -1,5 +1,5 @@
 // The training loop: collect steps, update on the agent's cadence, evaluate deterministically on a
-// separate env, write the run folder.
+// separate env, write the run folder, checkpoint and resume.
 #pragma once
 
 #include <torch/arg.h>
@@ -8,6 +8,7 @@
 #include <string>
 
 #include "acerac/core/agent.h"
+#include "acerac/core/smoothness.h"
 #include "acerac/core/vec_env.h"
 
 namespace spdlog {
@@ -24,7 +25,10 @@ struct TrainOptions {
     TORCH_ARG(int64_t, num_envs) = 1;         // parallel training envs (paper: 1)
     TORCH_ARG(int64_t, env_threads) = 1;      // threads stepping the envs
     TORCH_ARG(int64_t, log_every) = 1000;     // env steps between progress.csv rows
-    TORCH_ARG(int64_t, time_scale) = 1;       // K: control step divided by K (Bullet envs)
+    TORCH_ARG(int64_t, checkpoint_every) = 30'000;  // env steps between checkpoints (0: never)
+    TORCH_ARG(int64_t, time_scale) = 1;             // K: control step divided by K (Bullet envs)
+    TORCH_ARG(double, smoothness_cutoff_hz) = 5.0;  // high-frequency share counted above this
+    TORCH_ARG(bool, rescale_for_time_scale) = true;  // adapt time-dependent options to K
 
   public:  // TORCH_ARG leaves the members private
     template <typename F>
@@ -36,43 +40,60 @@ struct TrainOptions {
         f("num_envs", num_envs_, "parallel training environments (paper: 1)");
         f("env_threads", env_threads_, "threads stepping the environments");
         f("log_every", log_every_, "environment steps between progress.csv rows");
+        f("checkpoint_every", checkpoint_every_,
+          "environment steps between checkpoints (0: only on SIGINT/SIGTERM)");
         f("time_scale", time_scale_, "time-step refinement K >= 1 (Bullet envs)");
+        f("smoothness_cutoff_hz", smoothness_cutoff_hz_,
+          "actions' power above this frequency counts as shaking (results.csv *_hf_power)");
+        f("rescale_for_time_scale", rescale_for_time_scale_,
+          "with --time-scale K, rescale gamma, alpha, lambda, tau, memory, learning-starts and "
+          "eval-every to keep their real-time meaning (flags given explicitly are kept)");
     }
     void validate() const;
 };
 
 struct EvalResult {
     double return_mean = 0, return_std = 0, length_mean = 0;
+    SmoothnessStats smoothness;  // of the deterministic policy's actions, length-weighted
     std::vector<double> returns;
     std::vector<double> lengths;
 };
 
 // Runs `episodes` deterministic episodes on env (one per env slot; env.num_envs() >= episodes),
 // seeding env i with seed + i; the agent's exploration state is untouched.
-EvalResult evaluate(Agent& agent, VecEnv& env, int episodes, uint64_t seed);
+EvalResult evaluate(Agent& agent, VecEnv& env, int episodes, uint64_t seed,
+                    double smoothness_cutoff_hz = 5.0);
 
 struct TrainResult {
     EvalResult last_eval;
     int64_t steps = 0;
     double wall_time_s = 0;
+    bool interrupted = false;  // stopped by SIGINT/SIGTERM after writing a checkpoint
+};
+
+struct TrainerSetup {
+    TrainOptions options;
+    std::string algo;      // recorded in checkpoints, checked on resume
+    std::string env_name;  // canonical env name
+    std::unique_ptr<Agent> agent;
+    std::string run_dir;  // must exist
+    std::shared_ptr<spdlog::logger> logger;
+    bool resume = false;  // continue from run_dir/checkpoint.pt if present
 };
 
 class Trainer {
   public:
-    // run_dir must exist; the trainer writes results.csv, progress.csv and train.log into it.
-    Trainer(TrainOptions options, std::string env_name, std::unique_ptr<Agent> agent,
-            std::string run_dir, std::shared_ptr<spdlog::logger> logger);
+    explicit Trainer(TrainerSetup setup);
     TrainResult run();
 
   private:
-    TrainOptions options_;
-    std::string env_name_;
-    std::unique_ptr<Agent> agent_;
-    std::string run_dir_;
-    std::shared_ptr<spdlog::logger> logger_;
+    TrainerSetup s_;
 };
 
 // Column names of results.csv, in order.
 const std::vector<std::string>& results_columns();
+
+// File name of the checkpoint inside a run folder.
+inline const char* kCheckpointFile = "checkpoint.pt";
 
 }  // namespace acerac

@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "acerac/core/env_registry.h"
@@ -113,6 +114,50 @@ const StepBatch& VecEnv::step(const torch::Tensor& actions) {
         }
     });
     return batch_;
+}
+
+void VecEnv::save(torch::serialize::OutputArchive& archive) const {
+    archive.write("num_envs", torch::tensor(static_cast<int64_t>(num_envs())));
+    archive.write("obs", obs_);
+    archive.write("episode_start", episode_start_);
+    archive.write("running_return", torch::tensor(running_return_, torch::kFloat64));
+    archive.write("running_length", torch::tensor(std::vector<int64_t>(running_length_.begin(),
+                                                                       running_length_.end())));
+    for (int i = 0; i < num_envs(); ++i) {
+        std::string bytes;
+        if (!envs_[i]->save_state(bytes)) {
+            throw std::runtime_error("env " + spec().name + " cannot save its state");
+        }
+        auto t = torch::empty({static_cast<int64_t>(bytes.size())}, torch::kUInt8);
+        std::memcpy(t.data_ptr(), bytes.data(), bytes.size());
+        archive.write("env" + std::to_string(i), t);
+    }
+}
+
+void VecEnv::load(torch::serialize::InputArchive& archive) {
+    torch::Tensor n, ret, len;
+    archive.read("num_envs", n);
+    if (n.item<int64_t>() != num_envs()) {
+        throw std::runtime_error("checkpoint has " + std::to_string(n.item<int64_t>()) +
+                                 " envs, this run " + std::to_string(num_envs()));
+    }
+    torch::Tensor obs, start;
+    archive.read("obs", obs);
+    archive.read("episode_start", start);
+    obs_.copy_(obs);
+    episode_start_.copy_(start);
+    archive.read("running_return", ret);
+    archive.read("running_length", len);
+    for (int i = 0; i < num_envs(); ++i) {
+        running_return_[i] = ret[i].item<double>();
+        running_length_[i] = len[i].item<int64_t>();
+        torch::Tensor t;
+        archive.read("env" + std::to_string(i), t);
+        std::string bytes(static_cast<const char*>(t.data_ptr()), t.numel());
+        if (!envs_[i]->load_state(bytes)) {
+            throw std::runtime_error("env " + spec().name + " cannot load its state");
+        }
+    }
 }
 
 std::unique_ptr<VecEnv> make_vec_env(const std::string& env_name, const EnvOptions& options,

@@ -12,6 +12,7 @@
 // generator, so a run is a pure function of the seed.
 #pragma once
 
+#include <torch/serialize/archive.h>
 #include <torch/types.h>
 
 #include <memory>
@@ -55,6 +56,11 @@ class VecEnv {
 
     // Steps every env with actions [N, act_dim] (normalised, any float dtype).
     const StepBatch& step(const torch::Tensor& actions);
+
+    // The whole batch state (every env's state, current observations, episode statistics) for
+    // checkpoints; throws std::runtime_error if an env cannot save its state.
+    void save(torch::serialize::OutputArchive& archive) const;
+    void load(torch::serialize::InputArchive& archive);
 
     // Normalised action → env units for dimension j.
     double to_env_action(int j, double normalised) const {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -68,6 +69,27 @@ StepOutcome Pendulum::do_step(const double* action, float* obs, double* reward_t
     out.reward = -(angle_cost + velocity_cost + torque_cost);
     out.terminated = false;  // the pendulum never reaches a terminal state
     return out;
+}
+
+bool Pendulum::do_save_state(std::string& bytes) const {
+    std::ostringstream out;
+    out.precision(17);
+    out << "pendulum1 " << theta_ << " " << theta_dot_ << " " << rng_;
+    bytes += out.str();
+    return true;
+}
+
+bool Pendulum::do_load_state(const std::string& bytes) {
+    std::istringstream in(bytes);
+    std::string magic;
+    double theta, theta_dot;
+    std::mt19937_64 rng;
+    in >> magic >> theta >> theta_dot >> rng;
+    if (!in || magic != "pendulum1") throw std::runtime_error("malformed Pendulum state");
+    theta_ = theta;
+    theta_dot_ = theta_dot;
+    rng_ = rng;
+    return true;
 }
 
 void Pendulum::write_obs(float* obs) const {

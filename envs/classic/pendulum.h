@@ -34,6 +34,8 @@ class Pendulum : public Env {
   protected:
     void do_reset(std::optional<uint64_t> seed, float* obs) override;
     StepOutcome do_step(const double* action, float* obs, double* reward_terms) override;
+    bool do_save_state(std::string& bytes) const override;
+    bool do_load_state(const std::string& bytes) override;
 
   private:
     void write_obs(float* obs) const;

@@ -4,11 +4,14 @@
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "acerac/core/agent.h"
 #include "acerac/core/env_registry.h"
@@ -49,7 +52,71 @@ class CliBinder : public OptionVisitor {
     std::string group_;
 };
 
+// With --time-scale K each control step lasts 1/K as long, so options defined per step are
+// rescaled to mean the same in real time: a discount per second (gamma -> gamma^(1/K)), a noise
+// correlation per second (alpha -> alpha^(1/K)), trace decays (ACER's lambda, PPO's GAE lambda
+// -> 1 - (1-lambda)/K),
+// and horizons in steps (ACERAC's integer tau, memory, learning-starts, eval-every -> x K). Options
+// given on the command line are taken as meant for this K and left alone.
+class TimeScaleRescaler : public OptionVisitor {
+  public:
+    TimeScaleRescaler(int64_t k, const std::set<std::string>& explicit_flags)
+        : k_(k), explicit_(explicit_flags) {}
+    void field(const std::string& name, double& v, const std::string&) override {
+        if (explicit_.count(name)) return;
+        if (name == "gamma" || name == "alpha") v = std::pow(v, 1.0 / k_);
+        if (name == "lambda" || name == "gae_lambda") v = 1.0 - (1.0 - v) / k_;
+    }
+    void field(const std::string& name, int64_t& v, const std::string&) override {
+        if (explicit_.count(name)) return;
+        if (name == "tau" || name == "memory" || name == "memory_size" ||
+            name == "learning_starts" || name == "eval_every") {
+            v *= k_;
+        }
+    }
+    void field(const std::string&, bool&, const std::string&) override {}
+    void field(const std::string&, std::string&, const std::string&) override {}
+    void field(const std::string&, std::vector<int64_t>&, const std::string&) override {}
+
+  private:
+    int64_t k_;
+    const std::set<std::string>& explicit_;
+};
+
+// Writes the resolved options as `key = value` lines (TOML, which CLI11 reads back with --config),
+// each preceded by its help text; the values come from the option structs themselves, so what is
+// written is exactly what the run used.
+class ConfigWriter : public OptionVisitor {
+  public:
+    explicit ConfigWriter(std::string& out) : out_(out) {}
+    void section(const std::string& title) { out_ += "\n# --- " + title + "\n"; }
+    void field(const std::string& n, double& v, const std::string& h) override {
+        line(n, format_double(v), h);
+    }
+    void field(const std::string& n, int64_t& v, const std::string& h) override {
+        line(n, std::to_string(v), h);
+    }
+    void field(const std::string& n, bool& v, const std::string& h) override {
+        line(n, v ? "true" : "false", h);
+    }
+    void field(const std::string& n, std::string& v, const std::string& h) override {
+        line(n, "\"" + v + "\"", h);
+    }
+    void field(const std::string& n, std::vector<int64_t>& v, const std::string& h) override {
+        std::vector<std::string> parts;
+        for (auto x : v) parts.push_back(std::to_string(x));
+        line(n, "[" + join(parts, ", ") + "]", h);
+    }
+
+  private:
+    void line(const std::string& name, const std::string& value, const std::string& help) {
+        out_ += "# " + help + "\n" + kebab(name) + " = " + value + "\n";
+    }
+    std::string& out_;
+};
+
 struct TrainArgs {
+    std::string resume;          // --resume DIR
     std::string config;          // --config, if given
     std::string default_config;  // the per-algo, per-env file, if it exists
     std::string algo;
@@ -97,6 +164,28 @@ void apply_config(CLI::App* cmd, const std::string& path) {
 }
 
 void run_train(TrainArgs& args, CLI::App* cmd) {
+    if (!args.resume.empty()) {
+        if (!fs::exists(args.resume + "/config.ini")) {
+            throw std::invalid_argument("--resume: '" + args.resume +
+                                        "' is not a run folder (no config.ini)");
+        }
+        if (fs::exists(args.resume + "/DONE")) {
+            std::fprintf(stderr, "%s: run already complete\n", args.resume.c_str());
+            return;
+        }
+        if (!args.config.empty())
+            throw std::invalid_argument("--resume and --config exclude each other");
+        args.config = args.resume + "/config.ini";
+    }
+    // Options given as flags, by field name ("eval_every"), before config files fill the rest.
+    std::set<std::string> explicit_flags;
+    for (const CLI::Option* opt : cmd->get_options()) {
+        if (opt->count() > 0 && !opt->get_lnames().empty()) {
+            std::string name = opt->get_lnames().front();
+            std::replace(name.begin(), name.end(), '-', '_');
+            explicit_flags.insert(name);
+        }
+    }
     // Priority: command line > --config file > the algorithm's per-env defaults > built-ins.
     if (!args.config.empty()) apply_config(cmd, args.config);
     if (!args.default_config.empty()) apply_config(cmd, args.default_config);
@@ -104,6 +193,13 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     if (args.env.empty()) throw std::invalid_argument("train: --env is required");
     const EnvEntry& env_entry = env_registry().get(args.env);  // throws for unknown names
     if (!args.factory) agent_registry().get(args.algo);        // throws: unknown algorithm
+    if (args.options.time_scale() > 1 && args.options.rescale_for_time_scale()) {
+        TimeScaleRescaler rescale(args.options.time_scale(), explicit_flags);
+        visit_options(args.options, rescale);
+        args.factory->visit(rescale);
+        // The written config holds the rescaled values: reading it back must not rescale again.
+        args.options.rescale_for_time_scale(false);
+    }
     args.options.validate();
     args.factory->validate();
 
@@ -115,16 +211,30 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     torch::manual_seed(static_cast<uint64_t>(args.options.seed()));
     auto agent = args.factory->make(context);
 
-    std::string run_dir = args.run_dir;
+    std::string run_dir = args.resume.empty() ? args.run_dir : args.resume;
     if (run_dir.empty()) {
         run_dir = "runs/" + env_entry.name + "_" + args.algo + "_seed" +
                   std::to_string(args.options.seed()) + "_" + timestamp();
     }
-    if (fs::exists(run_dir) && !fs::is_empty(run_dir)) {
-        throw std::invalid_argument("--run-dir '" + run_dir + "' exists and is not empty");
+    if (args.resume.empty()) {
+        if (fs::exists(run_dir) && !fs::is_empty(run_dir)) {
+            throw std::invalid_argument("--run-dir '" + run_dir +
+                                        "' exists and is not empty (continue it with --resume)");
+        }
+        fs::create_directories(run_dir);
+        std::string config =
+            "# acerac train: the resolved configuration of this run.\n"
+            "# Repeat it with: acerac train --config config.ini --run-dir DIR\n";
+        ConfigWriter writer(config);
+        std::string algo = args.algo, env = env_entry.name;
+        writer.field("algo", algo, "algorithm");
+        writer.field("env", env, "environment");
+        writer.section("training loop");
+        visit_options(args.options, writer);
+        writer.section("algorithm " + args.algo);
+        args.factory->visit(writer);
+        write_file_atomic(run_dir + "/config.ini", config);
     }
-    fs::create_directories(run_dir);
-    write_file_atomic(run_dir + "/config.ini", cmd->config_to_str(true, true));
 
     auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
     auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(run_dir + "/train.log");
@@ -133,8 +243,20 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     logger->info("{} on {} (seed {}), {} steps → {}", args.algo, env_entry.name,
                  args.options.seed(), args.options.steps(), run_dir);
 
-    Trainer trainer(args.options, env_entry.name, std::move(agent), run_dir, logger);
+    TrainerSetup setup;
+    setup.options = args.options;
+    setup.algo = args.algo;
+    setup.env_name = env_entry.name;
+    setup.agent = std::move(agent);
+    setup.run_dir = run_dir;
+    setup.logger = logger;
+    setup.resume = !args.resume.empty();
+    Trainer trainer(std::move(setup));
     TrainResult result = trainer.run();
+    if (result.interrupted) {
+        exit_code() = 128 + 2;
+        return;
+    }
     write_file_atomic(run_dir + "/DONE", std::to_string(result.steps) + "\n");
     logger->info("done: {} steps in {:.1f} s, final eval return {:.2f} ± {:.2f}", result.steps,
                  result.wall_time_s, result.last_eval.return_mean, result.last_eval.return_std);
@@ -151,6 +273,11 @@ std::string scan_flag(int argc, char** argv, const std::string& name) {
         if (a.rfind(name + "=", 0) == 0) return a.substr(name.size() + 1);
     }
     return "";
+}
+
+int& exit_code() {
+    static int code = 0;
+    return code;
 }
 
 std::string config_dir() {
@@ -192,6 +319,9 @@ void add_train_command(CLI::App& app, const std::string& algo_from_argv,
     cmd->add_option("--algo", args->algo,
                     "algorithm (required): " + join(agent_registry().names(), ", "));
     cmd->add_option("--env", args->env, "environment (required; see `acerac envs`)");
+    cmd->add_option("--resume", args->resume,
+                    "continue the run in this folder from its last checkpoint (same config)")
+        ->configurable(false);
     cmd->add_option("--run-dir", args->run_dir,
                     "output folder (default: runs/<env>_<algo>_seed<S>_<time>)");
     // Per-env defaults are data in experiments/configs/<algo>/<Env>.ini; a --config file overrides

@@ -15,6 +15,8 @@ void add_replay_command(CLI::App& app);
 // flags of `train`.
 void add_train_command(CLI::App& app, const std::string& algo_from_argv,
                        const std::string& env_from_argv);
+// Exit code set by a command that finished without an error but not normally (interrupted).
+int& exit_code();
 // Folder of the per-algorithm, per-env default config files ($ACERAC_CONFIG_DIR overrides).
 std::string config_dir();
 

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <fstream>
 #include <stdexcept>
 
 #include "experiments/cli/commands.h"
@@ -25,7 +26,15 @@ int main(int argc, char** argv) {
         acerac::cli::add_replay_command(app);
         // train's flags depend on the algorithm, so --algo and --env are looked up before
         // parsing, on the command line or else in the --config file.
-        const std::string config = acerac::cli::scan_flag(argc, argv, "--config");
+        std::string config = acerac::cli::scan_flag(argc, argv, "--config");
+        const std::string resume = acerac::cli::scan_flag(argc, argv, "--resume");
+        if (config.empty() && !resume.empty()) {
+            config = resume + "/config.ini";
+            if (!std::ifstream(config)) {
+                throw std::invalid_argument("--resume: '" + resume +
+                                            "' is not a run folder (no config.ini)");
+            }
+        }
         if (!config.empty()) acerac::cli::scan_config(config, "algo");  // unreadable → error
         auto pre_scan = [&](const std::string& name) {
             std::string value = acerac::cli::scan_flag(argc, argv, "--" + name);
@@ -51,5 +60,5 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "internal error: %s\n", e.what());
         return 1;
     }
-    return 0;
+    return acerac::cli::exit_code();
 }

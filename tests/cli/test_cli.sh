@@ -39,7 +39,7 @@ cmp -s "$tmp/z1.csv" "$tmp/c1.csv" && fail "const:1 gives the zero policy's retu
 # --- train: run folder and results schema
 "$bin" train --algo random --env Pendulum --steps 600 --eval-every 200 --eval-episodes 2 --log-every 100 \
     --seed 3 --run-dir "$tmp/run" > /dev/null 2>&1 || fail "train random exits non-zero"
-[ "$(head -1 "$tmp/run/results.csv")" = "time_step,eval_return_mean,eval_return_std,eval_length_mean,wall_time_s" ] \
+[ "$(head -1 "$tmp/run/results.csv")" = "time_step,eval_return_mean,eval_return_std,eval_length_mean,wall_time_s,eval_action_msd,eval_action_hf_power,train_action_msd,train_action_hf_power" ] \
     && pass "results.csv header" || fail "results.csv header: $(head -1 "$tmp/run/results.csv")"
 [ "$(cut -d, -f1 "$tmp/run/results.csv" | tail -n +2 | tr '\n' ' ')" = "0 200 400 600 " ] \
     && pass "results.csv evaluations at 0, 200, 400, 600" || fail "results.csv rows: $(cat "$tmp/run/results.csv")"

@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# Checkpoints and resume through the real CLI: kill -9 at a random point then --resume gives the
+# uninterrupted run's results.csv (no gap, no duplicate, same numbers); SIGTERM writes a
+# checkpoint; truncated and mismatched checkpoints are rejected.
+# usage: test_resume.sh path/to/acerac
+set -u
+bin=${1:?usage: test_resume.sh path/to/acerac}
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+pass() { echo "ok: $*"; }
+# results.csv without the wall-time column (5): the rest must be identical.
+strip_time() { cut -d, -f1-4,6- "$1"; }
+
+# name steps algo env extra-flags...: evaluations every steps/5, checkpoints every steps/10.
+check_kill_resume() {
+    local name=$1 steps=$2; shift 2
+    local common=(--steps $steps --eval-every $((steps / 5)) --eval-episodes 2
+                  --checkpoint-every $((steps / 10)) --seed 11 "$@")
+    "$bin" train "${common[@]}" --run-dir "$tmp/$name-full" > /dev/null 2>&1 || { fail "$name: full run failed"; return; }
+    "$bin" train "${common[@]}" --run-dir "$tmp/$name-killed" > /dev/null 2>&1 &
+    local pid=$!
+    # Kill once the first checkpoint exists, at a random moment after it.
+    for _ in $(seq 1 600); do [ -f "$tmp/$name-killed/checkpoint.pt" ] && break; sleep 0.05; done
+    sleep "0.$((RANDOM % 10))"
+    kill -9 $pid 2> /dev/null; wait $pid 2> /dev/null
+    if [ -f "$tmp/$name-killed/DONE" ]; then
+        echo "note: $name finished before the kill; resuming is a no-op"
+    fi
+    local tries=0
+    until [ -f "$tmp/$name-killed/DONE" ] || [ $tries -ge 3 ]; do
+        "$bin" train --resume "$tmp/$name-killed" > "$tmp/$name-resume.log" 2>&1 || { fail "$name: resume failed: $(tail -1 "$tmp/$name-resume.log")"; return; }
+        tries=$((tries + 1))
+    done
+    if strip_time "$tmp/$name-full/results.csv" | cmp -s - <(strip_time "$tmp/$name-killed/results.csv"); then
+        pass "$name: kill -9 + --resume reproduces results.csv ($(grep -c . "$tmp/$name-full/results.csv") rows)"
+    else
+        fail "$name: results differ after kill -9 + resume"
+        diff <(strip_time "$tmp/$name-full/results.csv") <(strip_time "$tmp/$name-killed/results.csv") | head -6
+    fi
+}
+
+check_kill_resume random-pendulum 400000 --algo random --env Pendulum
+if "$bin" envs | grep -q '^Hopper'; then
+    check_kill_resume random-hopper 100000 --algo random --env Hopper
+fi
+for algo in sac acerac ppo acer; do
+    if "$bin" train --algo $algo --env Pendulum --help > /dev/null 2>&1; then
+        extra=()
+        case $algo in
+            sac | acer) extra=(--learning-starts 300 --memory-size 5000) ;;
+            acerac) extra=(--learning-starts 300 --memory 5000) ;;
+            ppo) extra=(--horizon 256) ;;
+        esac
+        check_kill_resume "$algo-pendulum" 2000 --algo $algo --env Pendulum "${extra[@]}"
+    fi
+done
+
+# SIGTERM: checkpoint written, exit 130, resumable.
+"$bin" train --algo random --env Pendulum --steps 100000000 --eval-every 100000 --checkpoint-every 0 \
+    --run-dir "$tmp/term" > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 200); do [ -f "$tmp/term/results.csv" ] && break; sleep 0.05; done
+sleep 0.5; kill -TERM $pid; wait $pid; rc=$?
+[ $rc -eq 130 ] && [ -f "$tmp/term/checkpoint.pt" ] && [ ! -f "$tmp/term/DONE" ] \
+    && pass "SIGTERM writes a checkpoint and exits 130" || fail "SIGTERM: rc=$rc, checkpoint $(ls "$tmp/term")"
+
+# Truncated checkpoint: a clear error, exit 2.
+run=$tmp/random-pendulum-killed
+cp -r "$run" "$tmp/trunc"; rm -f "$tmp/trunc/DONE"
+head -c 1000 "$run/checkpoint.pt" > "$tmp/trunc/checkpoint.pt"
+"$bin" train --resume "$tmp/trunc" > /dev/null 2> "$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "corrupt or truncated checkpoint" "$tmp/err" \
+    && pass "truncated checkpoint rejected" || fail "truncated checkpoint: rc=$rc $(cat "$tmp/err")"
+
+# A checkpoint of another run (other algo/env) is rejected.
+if [ -d "$tmp/random-hopper-killed" ]; then
+    cp -r "$run" "$tmp/mismatch"; rm -f "$tmp/mismatch/DONE"
+    cp "$tmp/random-hopper-killed/checkpoint.pt" "$tmp/mismatch/checkpoint.pt"
+    "$bin" train --resume "$tmp/mismatch" > /dev/null 2> "$tmp/err"; rc=$?
+    [ $rc -eq 2 ] && grep -q "is for --algo random --env Hopper" "$tmp/err" \
+        && pass "mismatched checkpoint rejected" || fail "mismatched checkpoint: rc=$rc $(cat "$tmp/err")"
+fi
+"$bin" train --resume "$tmp/nowhere" > /dev/null 2> "$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "not a run folder" "$tmp/err" && pass "--resume of a non-run rejected" || fail "--resume nowhere: rc=$rc"
+
+echo "$fails failure(s)"
+[ $fails -eq 0 ]
