@@ -9,7 +9,7 @@ set_property(GLOBAL APPEND PROPERTY ACERAC_AGENT_LIBRARIES acerac::algorithm)
 
 if(ACERAC_BUILD_BENCH)
     add_executable(acerac_update_bench ${PROJECT_SOURCE_DIR}/experiments/bench/acerac_update_bench.cpp)
-    target_link_libraries(acerac_update_bench PRIVATE acerac::algorithm)
+    target_link_libraries(acerac_update_bench PRIVATE acerac::registrations)
     target_precompile_headers(acerac_update_bench REUSE_FROM acerac_core)
     acerac_set_warnings(acerac_update_bench)
 endif()

@@ -45,6 +45,8 @@ void AceracOptions::validate() const {
     require(bound_penalty_ >= 0.0 && std::isfinite(bound_penalty_), "bound_penalty", bound_penalty_,
             ">= 0");
     require(adam_eps_ > 0.0 && std::isfinite(adam_eps_), "adam_eps", adam_eps_, "> 0");
+    require(reward_scale_ > 0.0 && std::isfinite(reward_scale_), "reward_scale", reward_scale_,
+            "> 0 and finite");
     if (hidden_.empty()) bad_option("hidden", "an empty list", "a non-empty list of sizes >= 1");
     for (int64_t h : hidden_) require(h >= 1, "hidden", h, "a list of sizes >= 1");
     if (activation_ != "tanh" && activation_ != "relu") {
@@ -230,7 +232,8 @@ AceracLosses acerac_losses(Mlp& actor, Mlp& critic, const WindowBatch& w,
         value_next = critic->forward(w.next_obs.reshape({batch * tau, -1})).reshape({batch, tau});
         value_next = value_next * (1.0 - w.terminated);
     }
-    const auto returns = torch::cumsum(w.reward * valid * gamma_pow.slice(0, 0, tau), 1);
+    const auto returns =
+        torch::cumsum(w.reward * (valid * c.reward_scale) * gamma_pow.slice(0, 0, tau), 1);
     const auto td =
         returns + gamma_pow.slice(0, 1) * value_next - value_start.detach().unsqueeze(1);
 
@@ -255,15 +258,43 @@ AceracLosses acerac_losses(Mlp& actor, Mlp& critic, const WindowBatch& w,
     out.psi = psi;
     out.d = dn;
     out.penalty = penalty.detach();
+    out.log_ratio = (log_phi_now.detach() - log_phi_then) * valid;
+    out.value = value_start.detach();
+    out.mean_now = mean_now.detach();
     return out;
 }
 
 // =================================== update ===================================
 
+namespace {
+
+double grad_norm(const std::vector<torch::Tensor>& params) {
+    double sq = 0;
+    for (const auto& p : params) {
+        if (p.grad().defined()) sq += p.grad().pow(2).sum().item<double>();
+    }
+    return std::sqrt(sq);
+}
+
+}  // namespace
+
 Metrics AceracAgent::update() {
-    double actor_loss = 0, critic_loss = 0, psi = 0, td = 0, length = 0, penalty = 0;
-    const LossConstants constants{options_.alpha(), options_.sigma(), options_.gamma(),
-                                  options_.b(), options_.bound_penalty()};
+    // Sums over the gradient steps of this call; names and order are fixed (the Trainer averages
+    // them into progress.csv).
+    static const char* kNames[] = {"losses/actor",         "losses/critic",
+                                   "losses/bound_penalty", "train/td_mean",
+                                   "train/td_abs_mean",    "train/td_std",
+                                   "train/value_mean",     "train/target_mean",
+                                   "train/psi_mean",       "train/psi_saturated",
+                                   "train/log_ratio_mean", "train/log_ratio_abs_mean",
+                                   "train/window_length",  "train/has_prev",
+                                   "train/actor_mean_abs", "train/actor_out_of_bounds",
+                                   "grad/actor_norm",      "grad/critic_norm"};
+    constexpr size_t kCount = sizeof(kNames) / sizeof(kNames[0]);
+    std::vector<double> sums(kCount, 0.0);
+    const LossConstants constants{options_.alpha(),         options_.sigma(),
+                                  options_.gamma(),         options_.b(),
+                                  options_.bound_penalty(), options_.reward_scale()};
     const int64_t steps = options_.gradient_steps();
     for (int64_t s = 0; s < steps; ++s) {
         Windows windows = sampler_.sample(replay_, options_.batch_size());
@@ -274,30 +305,51 @@ Metrics AceracAgent::update() {
         critic_optimizer_->zero_grad();
         // The two losses share no parameters (every cross term is detached): one backward pass.
         (losses.actor + losses.critic).backward();
+        const double actor_grad = grad_norm(actor_->parameters());
+        const double critic_grad = grad_norm(critic_->parameters());
         actor_optimizer_->step();
         critic_optimizer_->step();
         ++gradient_steps_done_;
 
-        // Metrics over the valid prefixes only.
+        // Metrics over the valid prefixes only, gathered into one tensor (one sync).
+        torch::NoGradGuard no_grad;
         const auto valid = batch.valid;
-        const double n_valid = valid.sum().item<double>();
-        actor_loss += losses.actor.item<double>();
-        critic_loss += losses.critic.item<double>();
-        psi += (losses.psi * valid).sum().item<double>() / n_valid;
-        td += (torch::where(valid > 0, losses.td, torch::zeros_like(losses.td)))
-                  .sum()
-                  .item<double>() /
-              n_valid;
-        length += windows.length.to(torch::kFloat64).mean().item<double>();
-        penalty += losses.penalty.item<double>();
+        const auto n_valid = valid.sum();
+        const auto td = torch::where(valid > 0, losses.td, torch::zeros_like(losses.td));
+        const auto td_mean = td.sum() / n_valid;
+        const auto td_sq = (td.square()).sum() / n_valid;
+        const auto target = (losses.td + losses.value.unsqueeze(1)) * valid;
+        const auto abs_mean = losses.mean_now.abs().mean(2);
+        const auto stats =
+            torch::stack(
+                {
+                    losses.actor.detach(),
+                    losses.critic.detach(),
+                    losses.penalty,
+                    td_mean,
+                    td.abs().sum() / n_valid,
+                    (td_sq - td_mean.square()).clamp_min(0).sqrt(),
+                    losses.value.mean(),
+                    target.sum() / n_valid,
+                    (losses.psi * valid).sum() / n_valid,
+                    ((losses.psi > 0.99 * options_.b()).to(valid.scalar_type()) * valid).sum() /
+                        n_valid,
+                    losses.log_ratio.sum() / n_valid,
+                    losses.log_ratio.abs().sum() / n_valid,
+                    valid.sum(1).mean(),
+                    batch.has_prev.mean(),
+                    (abs_mean * valid).sum() / valid.sum(),
+                    ((losses.mean_now.abs() > 1.0).to(valid.scalar_type()).mean(2) * valid).sum() /
+                        valid.sum(),
+                })
+                .to(torch::kFloat64);
+        const double* p = stats.data_ptr<double>();
+        for (size_t i = 0; i + 2 < kCount; ++i) sums[i] += p[i];
+        sums[kCount - 2] += actor_grad;
+        sums[kCount - 1] += critic_grad;
     }
     Metrics m;
-    m.add("losses/actor", actor_loss / steps);
-    m.add("losses/critic", critic_loss / steps);
-    m.add("losses/bound_penalty", penalty / steps);
-    m.add("train/psi_mean", psi / steps);
-    m.add("train/td_mean", td / steps);
-    m.add("train/window_length", length / steps);
+    for (size_t i = 0; i < kCount; ++i) m.add(kNames[i], sums[i] / steps);
     return m;
 }
 

@@ -44,6 +44,9 @@ struct AceracOptions {
     TORCH_ARG(std::string, activation) = "tanh";  // hidden activation (authors: tanh)
     // Adam ε: 1e-7, the Keras default the authors ran with (torch's own default is 1e-8).
     TORCH_ARG(double, adam_eps) = 1e-7;
+    // Rewards are multiplied by this before learning (not in the paper or the authors' code:
+    // default 1, i.e. off). The critic then learns the scaled V.
+    TORCH_ARG(double, reward_scale) = 1.0;
 
   public:  // TORCH_ARG leaves the section private
     template <typename F>
@@ -63,6 +66,7 @@ struct AceracOptions {
         f("hidden", hidden_, "hidden layer sizes of actor and critic (paper: 256,256)");
         f("activation", activation_, "hidden activation: tanh or relu (paper: tanh)");
         f("adam_eps", adam_eps_, "Adam epsilon (Keras default 1e-7, as the authors)");
+        f("reward_scale", reward_scale_, "rewards are multiplied by this for learning (paper: 1)");
     }
     // Throws std::invalid_argument naming the flag (--alpha) and the bad value.
     void validate() const;
@@ -90,6 +94,7 @@ WindowBatch gather_window_batch(const ReplayStorage& storage, const Windows& win
 
 struct LossConstants {
     double alpha = 0.5, sigma = 0.4, gamma = 0.99, b = 2.0, bound_penalty = 1e-3;
+    double reward_scale = 1.0;
 };
 
 struct AceracLosses {
@@ -99,6 +104,10 @@ struct AceracLosses {
     torch::Tensor psi;      // [B, τ] detached: ψ_b of the n-step density ratio
     torch::Tensor d;        // [B, τ] detached: dⁿ = TD·ψ, zero for n > L
     torch::Tensor penalty;  // scalar, the bound penalty's share of the actor loss
+    // Diagnostics, all detached.
+    torch::Tensor log_ratio;  // [B, τ] ln(φ_now/φ_then) of every prefix
+    torch::Tensor value;      // [B] V(s_i; ν)
+    torch::Tensor mean_now;   // [B, τ, d] A(s_{i+k}; θ)
 };
 
 AceracLosses acerac_losses(Mlp& actor, Mlp& critic, const WindowBatch& batch,

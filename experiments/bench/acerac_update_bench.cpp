@@ -1,8 +1,12 @@
 // acerac_update_bench: milliseconds per ACERAC gradient step at the paper's settings with Ant's
 // dimensions (obs 28, act 8, minibatch 256, τ 4, 256-256 tanh), next to this machine's GEMM
 // throughput on the same layer shapes measured in the same run, so the update's share of the GEMM
-// roofline is printed (perf-notes.md). Usage: acerac_update_bench [iterations=200]
+// roofline is printed (perf-notes.md); then end-to-end training steps/s on the real Ant env
+// (act, env step, store, one update per step). Wall and CPU times are both printed: the machine is
+// shared, so wall time alone mixes in other people's load.
+// Usage: acerac_update_bench [iterations=200] [ant_steps=400]
 #include <malloc.h>
+#include <time.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -13,6 +17,8 @@
 #include <vector>
 
 #include "acerac/algorithm/acerac_agent.h"
+#include "acerac/core/vec_env.h"
+#include "experiments/registrations.h"
 
 namespace {
 
@@ -21,6 +27,14 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
+
+double cpu_ms(clockid_t clock) {
+    timespec ts{};
+    clock_gettime(clock, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+double process_cpu_ms() { return cpu_ms(CLOCK_PROCESS_CPUTIME_ID); }  // all threads (OpenBLAS)
+double thread_cpu_ms() { return cpu_ms(CLOCK_THREAD_CPUTIME_ID); }    // the calling thread
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -55,17 +69,52 @@ std::vector<Gemm> update_gemms(int64_t obs, int64_t act, int64_t batch, int64_t 
     return g;
 }
 
-double time_gemm(const Gemm& s, int reps) {
+struct Timing {
+    double wall_ms, cpu_ms;  // medians
+};
+
+Timing time_gemm(const Gemm& s, int reps) {
     auto a = torch::randn({s.m, s.k}), b = torch::randn({s.k, s.n});
     auto c = torch::empty({s.m, s.n});
     for (int i = 0; i < 5; ++i) torch::mm_out(c, a, b);
-    std::vector<double> t;
+    std::vector<double> t, cpu;
     for (int i = 0; i < reps; ++i) {
         auto t0 = Clock::now();
+        const double c0 = process_cpu_ms();
         torch::mm_out(c, a, b);
+        cpu.push_back(process_cpu_ms() - c0);
         t.push_back(ms_since(t0));
     }
-    return median(t);
+    return {median(t), median(cpu)};
+}
+
+// End-to-end training on the real Ant env: act, step, store and (after learning starts) one
+// update per env step, as the Trainer's loop. Returns env steps/s over the timed steps (wall and
+// process CPU).
+void ant_end_to_end(int64_t timed_steps) {
+    acerac::register_builtin();
+    auto env = acerac::make_vec_env("Ant", acerac::EnvOptions{}, 1, 1);
+    acerac::AceracOptions options;  // paper defaults, learning starts after 1000 steps
+    options.memory(100000);
+    acerac::AceracAgent agent({env->spec(), 1, 0}, options);
+    env->reset(0);
+    auto step = [&] {
+        auto action = agent.act(env->obs(), env->episode_start(), acerac::ActMode::kExplore);
+        agent.observe(env->step(action));
+        if (agent.ready_to_update()) agent.update();
+    };
+    while (!agent.ready_to_update()) step();
+    for (int i = 0; i < 20; ++i) step();  // warm-up
+    const auto t0 = Clock::now();
+    const double c0 = process_cpu_ms();
+    for (int64_t i = 0; i < timed_steps; ++i) step();
+    const double wall = ms_since(t0), cpu = process_cpu_ms() - c0;
+    std::printf(
+        "Ant end to end (1 env, 1 update/step, %lld steps after learning starts): "
+        "%.1f steps/s wall, %.1f steps/s per CPU-second (%.2f ms wall, %.2f ms CPU "
+        "per step)\n",
+        static_cast<long long>(timed_steps), timed_steps * 1e3 / wall, timed_steps * 1e3 / cpu,
+        wall / timed_steps, cpu / timed_steps);
 }
 
 }  // namespace
@@ -77,6 +126,7 @@ int main(int argc, char** argv) {
     mallopt(M_TRIM_THRESHOLD, 512 << 20);
     at::set_num_threads(1);  // one LibTorch thread; OpenBLAS keeps its own pool
     const int iterations = argc > 1 ? std::atoi(argv[1]) : 200;
+    const int64_t ant_steps = argc > 2 ? std::atoll(argv[2]) : 400;
 
     const int64_t obs = 28, act = 8;
     acerac::AceracOptions options;  // paper defaults: B 256, τ 4, 256-256 tanh
@@ -104,20 +154,25 @@ int main(int argc, char** argv) {
         agent.observe(b);
     }
 
-    std::vector<double> times;
+    std::vector<double> times, cpu_times, thread_times;
     for (int i = 0; i < 20; ++i) agent.update();
     for (int i = 0; i < iterations; ++i) {
         auto t0 = Clock::now();
+        const double c0 = process_cpu_ms(), th0 = thread_cpu_ms();
         agent.update();
+        thread_times.push_back(thread_cpu_ms() - th0);
+        cpu_times.push_back(process_cpu_ms() - c0);
         times.push_back(ms_since(t0));
     }
-    const double update_ms = median(times);
+    const double update_ms = median(times), update_cpu_ms = median(cpu_times);
 
-    double flops = 0, roofline_ms = 0;
+    double flops = 0, roofline_ms = 0, roofline_cpu_ms = 0;
     for (const Gemm& g :
          update_gemms(obs, act, options.batch_size(), options.tau(), options.hidden())) {
         flops += g.flops();
-        roofline_ms += time_gemm(g, 30);
+        const Timing t = time_gemm(g, 30);
+        roofline_ms += t.wall_ms;
+        roofline_cpu_ms += t.cpu_ms;
     }
     const char* blas_threads = std::getenv("OPENBLAS_NUM_THREADS");
     std::printf(
@@ -127,10 +182,15 @@ int main(int argc, char** argv) {
     std::printf("threads: LibTorch %d, OPENBLAS_NUM_THREADS=%s\n", at::get_num_threads(),
                 blas_threads ? blas_threads : "(unset)");
     std::printf("update FLOPs (GEMMs): %.3f GFLOP\n", flops * 1e-9);
-    std::printf("update: %.2f ms median over %d (%.1f GFLOP/s)\n", update_ms, iterations,
-                flops * 1e-6 / update_ms);
-    std::printf("GEMM roofline on the same shapes: %.2f ms (%.1f GFLOP/s)\n", roofline_ms,
-                flops * 1e-6 / roofline_ms);
-    std::printf("update at %.1f %% of the GEMM roofline\n", 100.0 * roofline_ms / update_ms);
+    std::printf(
+        "update: %.2f ms wall, %.2f ms CPU (all threads), %.2f ms main-thread CPU, "
+        "medians over %d (%.1f GFLOP/s wall)\n",
+        update_ms, update_cpu_ms, median(thread_times), iterations, flops * 1e-6 / update_ms);
+    std::printf("GEMM roofline on the same shapes: %.2f ms wall, %.2f ms CPU (%.1f GFLOP/s)\n",
+                roofline_ms, roofline_cpu_ms, flops * 1e-6 / roofline_ms);
+    std::printf("update at %.1f %% of the GEMM roofline (wall), %.1f %% (CPU)\n",
+                100.0 * roofline_ms / update_ms, 100.0 * roofline_cpu_ms / update_cpu_ms);
+    std::fflush(stdout);
+    if (ant_steps > 0) ant_end_to_end(ant_steps);
     return 0;
 }

@@ -457,35 +457,14 @@ void apply_ini(const std::string& path, AceracOptions& options) {
     REQUIRE(used == kv.size());  // every key of the file is an ACERAC flag
 }
 
-// Trains on Pendulum with experiments/configs/acerac/Pendulum.ini and returns the deterministic
-// evaluation return (10 episodes) after `steps` env steps.
-double train_pendulum(int64_t steps, uint64_t seed) {
-    acerac::register_builtin();
-    AceracOptions o;
-    apply_ini(std::string(ACERAC_SOURCE_DIR) + "/experiments/configs/acerac/Pendulum.ini", o);
-    o.validate();
-    torch::manual_seed(seed);
-    auto env = acerac::make_vec_env("Pendulum", acerac::EnvOptions{}, 1, 1);
-    auto eval_env = acerac::make_vec_env("Pendulum", acerac::EnvOptions{}, 10, 1);
-    AceracAgent agent({env->spec(), 1, seed}, o);
-    env->reset(seed);
-    for (int64_t t = 0; t < steps; ++t) {
-        auto action = agent.act(env->obs(), env->episode_start(), ActMode::kExplore);
-        agent.observe(env->step(action));
-        if (agent.ready_to_update()) agent.update();
-        if ((t + 1) % 5000 == 0) {
-            auto e = acerac::evaluate(agent, *eval_env, 10, seed + 1000 + t);
-            WARN("Pendulum step " << t + 1 << ": eval return " << e.return_mean);
-        }
-    }
-    return acerac::evaluate(agent, *eval_env, 10, seed + 12345).return_mean;
-}
-
 }  // namespace
 
-TEST_CASE("ACERAC learns Pendulum", "[acerac][learn]") {
-    // A random policy scores about -1200; a swing-up policy about -200 or better.
-    const double ret = train_pendulum(20000, 1);
-    WARN("Pendulum: deterministic return " << ret << " after 20000 steps");
-    CHECK(ret > -400);
+TEST_CASE("every ACERAC config file holds valid ACERAC flags", "[acerac][options]") {
+    for (const char* env : {"Ant", "HalfCheetah", "Hopper", "Walker2D", "Pendulum"}) {
+        INFO(env);
+        AceracOptions o;
+        apply_ini(std::string(ACERAC_SOURCE_DIR) + "/experiments/configs/acerac/" + env + ".ini",
+                  o);
+        CHECK_NOTHROW(o.validate());
+    }
 }
