@@ -43,3 +43,5 @@ endif()
 add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_resume.sh $<TARGET_FILE:acerac>)
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_sweep.sh $<TARGET_FILE:acerac>)
 set_tests_properties(sweep PROPERTIES RUN_SERIAL TRUE)
+add_test(NAME smoke_bullet COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_smoke_bullet.sh
+         $<TARGET_FILE:acerac>)

@@ -54,6 +54,13 @@ void CsvTable::add_row(const std::vector<double>& values) {
     rows_.push_back(join(cells, ","));
 }
 
+void CsvTable::add_columns(const std::vector<std::string>& names) {
+    for (const auto& n : names) {
+        columns_.push_back(n);
+        for (auto& r : rows_) r += ",nan";
+    }
+}
+
 void CsvTable::flush() const {
     std::string text = join(columns_, ",") + "\n";
     for (const auto& r : rows_) text += r + "\n";

@@ -17,6 +17,9 @@ class CsvTable {
     CsvTable(std::string path, std::vector<std::string> columns);
     const std::vector<std::string>& columns() const { return columns_; }
     void add_row(const std::vector<double>& values);
+    // Appends columns; rows already added get "nan" there (metrics that appear later, e.g. once
+    // learning starts).
+    void add_columns(const std::vector<std::string>& names);
     size_t rows() const { return rows_.size(); }
     void flush() const;
     // Rows already on disk (for resuming); checks the header matches, or adopts the file's

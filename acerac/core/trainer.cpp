@@ -326,10 +326,16 @@ TrainResult Trainer::run() {
             last_log_time = std::chrono::steady_clock::now();
             last_log_step = step;
             if (!progress) {
-                std::vector<std::string> cols = {"time_step", "steps_per_s", "train_return_mean",
-                                                 "train_episodes", "wall_time_s"};
-                for (const auto& m : metrics.names) cols.push_back(m);
-                progress = std::make_unique<CsvTable>(s_.run_dir + "/progress.csv", cols);
+                progress = std::make_unique<CsvTable>(
+                    s_.run_dir + "/progress.csv",
+                    std::vector<std::string>{"time_step", "steps_per_s", "train_return_mean",
+                                             "train_episodes", "wall_time_s"});
+            }
+            // The agent's metrics appear once it starts updating: add their columns then.
+            const size_t known = progress->columns().size() - 5;
+            if (metrics.names.size() > known) {
+                progress->add_columns(
+                    std::vector<std::string>(metrics.names.begin() + known, metrics.names.end()));
             }
             double ret_mean = std::nan("");
             if (!recent_returns.empty()) {

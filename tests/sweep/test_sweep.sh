@@ -41,7 +41,7 @@ grep -q "run already complete\|resumed\|eval @ 400" "$tmp/local/logs/Pendulum_ra
 [ $? -ne 0 ] && grep -q "bad seed 'x'" "$tmp/err" && pass "bad seed list rejected" || fail "bad seeds: $(cat "$tmp/err")"
 
 # --- plot
-if python3 -c "import matplotlib" 2> /dev/null; then
+if /usr/bin/python3 -c "import matplotlib" 2> /dev/null; then
     "$root/scripts/plot" "$tmp/local" > "$tmp/plot.out" 2>&1 || fail "plot failed: $(tail -3 "$tmp/plot.out")"
     [ -s "$tmp/local/learning_curves.png" ] && head -c 8 "$tmp/local/learning_curves.png" | grep -q PNG \
         && pass "plot wrote learning_curves.png" || fail "no learning_curves.png"
