@@ -216,6 +216,11 @@ TrainResult Trainer::run() {
             torch::serialize::InputArchive env_ar, agent_ar;
             ar.read("train_env", env_ar);
             train_env->load(env_ar);
+            // The eval env too: a Bullet env's reset depends on its history (its first reset
+            // differs, contact manifolds persist), as in PyBullet.
+            torch::serialize::InputArchive eval_ar;
+            ar.read("eval_env", eval_ar);
+            eval_env->load(eval_ar);
             ar.read("agent", agent_ar);
             s_.agent->load(agent_ar);
         } catch (const c10::Error& e) {
@@ -251,6 +256,9 @@ TrainResult Trainer::run() {
         torch::serialize::OutputArchive env_ar, agent_ar;
         train_env->save(env_ar);
         ar.write("train_env", env_ar);
+        torch::serialize::OutputArchive eval_ar;
+        eval_env->save(eval_ar);
+        ar.write("eval_env", eval_ar);
         s_.agent->save(agent_ar);
         ar.write("agent", agent_ar);
         const std::string tmp = checkpoint_path + ".tmp";

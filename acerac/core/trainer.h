@@ -25,9 +25,9 @@ struct TrainOptions {
     TORCH_ARG(int64_t, num_envs) = 1;         // parallel training envs (paper: 1)
     TORCH_ARG(int64_t, env_threads) = 1;      // threads stepping the envs
     TORCH_ARG(int64_t, log_every) = 1000;     // env steps between progress.csv rows
-    TORCH_ARG(int64_t, checkpoint_every) = 30'000;  // env steps between checkpoints (0: never)
-    TORCH_ARG(int64_t, time_scale) = 1;             // K: control step divided by K (Bullet envs)
-    TORCH_ARG(double, smoothness_cutoff_hz) = 5.0;  // high-frequency share counted above this
+    TORCH_ARG(int64_t, checkpoint_every) = 30'000;   // env steps between checkpoints (0: never)
+    TORCH_ARG(int64_t, time_scale) = 1;              // K: control step divided by K (Bullet envs)
+    TORCH_ARG(double, smoothness_cutoff_hz) = 5.0;   // high-frequency share counted above this
     TORCH_ARG(bool, rescale_for_time_scale) = true;  // adapt time-dependent options to K
 
   public:  // TORCH_ARG leaves the members private

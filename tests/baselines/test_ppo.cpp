@@ -14,10 +14,6 @@ using acerac::baselines::PpoOptions;
 
 namespace {
 
-torch::Tensor column(std::vector<double> v) {
-    return torch::tensor(v, torch::kFloat64).unsqueeze(1);
-}
-
 // Pendulum settings (not the paper's MuJoCo/Bullet ones), documented per value: short discount
 // and larger steps as in rl-baselines3-zoo's tuned Pendulum-v1 PPO (gamma 0.9, lr 1e-3, 4 envs,
 // 1024 steps each); the paper's clip, epochs, minibatch, GAE lambda and value clip are kept.
