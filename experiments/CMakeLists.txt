@@ -14,6 +14,7 @@ acerac_set_warnings(acerac_registrations)
 
 add_library(acerac_cli_commands
     cli/cmd_envs.cpp
+    cli/cmd_evaluate.cpp
     cli/cmd_replay.cpp
     cli/cmd_rollout.cpp
     cli/cmd_train.cpp)

@@ -11,6 +11,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "acerac/core/agent.h"
@@ -133,9 +134,12 @@ std::string timestamp() {
     return buf;
 }
 
+}  // namespace
+
 // Sets every option the command line left unset from the config file's `key = value` lines.
 // CLI11 2.1 does not read config files for subcommands, so this does it with CLI11's own parser.
-void apply_config(CLI::App* cmd, const std::string& path) {
+void apply_config(CLI::App* cmd, const std::string& path,
+                  std::map<std::string, std::string>* sources) {
     std::vector<CLI::ConfigItem> items;
     try {
         items = CLI::ConfigTOML().from_file(path);
@@ -156,12 +160,22 @@ void apply_config(CLI::App* cmd, const std::string& path) {
         try {
             opt->add_result(item.inputs);
             opt->run_callback();
+            if (sources) (*sources)[item.name] = path;
         } catch (const CLI::Error& e) {
             throw std::invalid_argument(path + ": key '" + item.name + "': bad value '" +
                                         join(item.inputs, " ") + "'");
         }
     }
 }
+
+void bind_options(CLI::App* app, TrainOptions& options, AgentFactory& factory) {
+    CliBinder train_binder(app, "Training loop");
+    visit_options(options, train_binder);
+    CliBinder algo_binder(app, "Algorithm options");
+    factory.visit(algo_binder);
+}
+
+namespace {
 
 void run_train(TrainArgs& args, CLI::App* cmd) {
     if (!args.resume.empty()) {
@@ -187,8 +201,9 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
         }
     }
     // Priority: command line > --config file > the algorithm's per-env defaults > built-ins.
-    if (!args.config.empty()) apply_config(cmd, args.config);
-    if (!args.default_config.empty()) apply_config(cmd, args.default_config);
+    std::map<std::string, std::string> sources;  // config key → the file that set it
+    if (!args.config.empty()) apply_config(cmd, args.config, &sources);
+    if (!args.default_config.empty()) apply_config(cmd, args.default_config, &sources);
     if (args.algo.empty()) throw std::invalid_argument("train: --algo is required");
     if (args.env.empty()) throw std::invalid_argument("train: --env is required");
     const EnvEntry& env_entry = env_registry().get(args.env);  // throws for unknown names
@@ -200,8 +215,19 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
         // The written config holds the rescaled values: reading it back must not rescale again.
         args.options.rescale_for_time_scale(false);
     }
-    args.options.validate();
-    args.factory->validate();
+    try {
+        args.options.validate();
+        args.factory->validate();
+    } catch (const std::invalid_argument& e) {
+        // Name the config file when the bad value came from one.
+        std::string message = e.what();
+        for (const auto& [key, file] : sources) {
+            if (message.find("--" + key + " ") != std::string::npos) {
+                throw std::invalid_argument(message + " (key '" + key + "' in " + file + ")");
+            }
+        }
+        throw;
+    }
 
     EnvOptions env_options;
     env_options.time_scale = static_cast<int>(args.options.time_scale());

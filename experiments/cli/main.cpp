@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
         acerac::cli::add_envs_command(app);
         acerac::cli::add_rollout_command(app);
         acerac::cli::add_replay_command(app);
+        acerac::cli::add_evaluate_command(app);
         // train's flags depend on the algorithm, so --algo and --env are looked up before
         // parsing, on the command line or else in the --config file.
         std::string config = acerac::cli::scan_flag(argc, argv, "--config");

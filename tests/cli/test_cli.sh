@@ -76,7 +76,40 @@ expect_error "missing config file" "nope.ini" train --algo random --env Pendulum
 expect_error "missing actions file" "missing.csv" replay --env Pendulum --qpos=0 --actions "$tmp/missing.csv"
 expect_error "time scale on Pendulum" "time-scale" train --algo random --env Pendulum --time-scale 2 --run-dir "$tmp/e7"
 expect_error "run dir not empty" "not empty" train --algo random --env Pendulum --run-dir "$tmp/run"
-for d in e1 e2 e3 e4 e5 e6 e7; do [ -e "$tmp/$d" ] && fail "error run left folder $d"; done
+# Malformed config files: each a one-line error naming the key and the file.
+bad_config() {  # description needle config-text [algo]
+    local what=$1 needle=$2 text=$3 algo=${4:-random}
+    printf '%s\n' "$text" > "$tmp/bad.ini"
+    expect_error "config: $what" "$needle" train --algo $algo --env Pendulum --config "$tmp/bad.ini" --run-dir "$tmp/e8"
+    grep -qF "bad.ini" "$tmp/err" || fail "config: $what: error does not name the file"
+}
+bad_config "unknown key" "unknown key 'nosuch'" "nosuch = 1"
+bad_config "wrong type" "key 'steps': bad value 'abc'" "steps = abc"
+bad_config "out of range" "eval-episodes" "eval-episodes = 0"
+bad_config "negative steps" "steps" "steps = -3"
+bad_config "unknown section" "unknown section [other]" $'[other]\nsteps = 5'
+bad_config "bad bool" "rescale-for-time-scale" "rescale-for-time-scale = maybe"
+bad_config "bad cutoff" "smoothness-cutoff-hz" "smoothness-cutoff-hz = 0"
+if "$bin" train --algo acerac --env Pendulum --help > /dev/null 2>&1; then
+    bad_config "acerac alpha out of range" "--alpha" "alpha = 1.5" acerac
+    bad_config "acerac tau not an integer" "key 'tau'" "tau = 2.5" acerac
+fi
+printf 'algo = "nope"\nenv = "Pendulum"\n' > "$tmp/bad.ini"
+expect_error "config: unknown algo" "nope" train --config "$tmp/bad.ini" --run-dir "$tmp/e9"
+printf 'algo = "random"\nenv = "Nope"\n' > "$tmp/bad.ini"
+expect_error "config: unknown env" "Nope" train --config "$tmp/bad.ini" --run-dir "$tmp/e9"
+
+# --- evaluate: the last checkpoint of a run
+"$bin" train --algo random --env Pendulum --steps 400 --eval-every 200 --checkpoint-every 200 \
+    --run-dir "$tmp/evalrun" > /dev/null 2>&1
+"$bin" evaluate --run-dir "$tmp/evalrun" --episodes 3 > "$tmp/ev.csv" 2> "$tmp/ev.err" || fail "evaluate exits non-zero"
+[ "$(head -1 "$tmp/ev.csv")" = "episode,seed,return,length" ] && [ "$(grep -c . "$tmp/ev.csv")" -eq 4 ] \
+    && grep -q "checkpoint at step 400" "$tmp/ev.err" && pass "evaluate: 3 episodes of the step-400 checkpoint" \
+    || fail "evaluate output: $(cat "$tmp/ev.csv" "$tmp/ev.err")"
+expect_error "evaluate: not a run" "not a run folder" evaluate --run-dir "$tmp/nowhere"
+expect_error "evaluate: no checkpoint" "checkpoint.pt" evaluate --run-dir "$tmp/run2"
+
+for d in e1 e2 e3 e4 e5 e6 e7 e8 e9; do [ -e "$tmp/$d" ] && fail "error run left folder $d"; done
 pass "no run folder left by failed runs"
 
 # --- replay: the recorded PyBullet episodes through the CLI (the recordings' files as they are)
