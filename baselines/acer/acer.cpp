@@ -9,6 +9,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "acerac/core/seeding.h"
 #include "acerac/core/strings.h"
 
 namespace acerac::baselines {
@@ -120,26 +121,6 @@ torch::Tensor bound_penalty(const torch::Tensor& mean) {
 // ---------------------------------------------------------------------------------------------
 
 namespace {
-
-// LibTorch's initialisers draw from the global CPU generator: seeding it from the agent's seed
-// for construction makes the networks a function of that seed, and restoring it afterwards leaves
-// the caller's stream untouched.
-class ScopedGlobalSeed {
-  public:
-    explicit ScopedGlobalSeed(uint64_t seed) : gen_(at::detail::getDefaultCPUGenerator()) {
-        std::lock_guard<std::mutex> lock(gen_.mutex());
-        saved_ = gen_.get_state();
-        gen_.set_current_seed(seed);
-    }
-    ~ScopedGlobalSeed() {
-        std::lock_guard<std::mutex> lock(gen_.mutex());
-        gen_.set_state(saved_);
-    }
-
-  private:
-    at::Generator gen_;
-    torch::Tensor saved_;
-};
 
 MlpOptions mlp_options(int64_t in, int64_t out, const AcerOptions& options) {
     MlpOptions m;

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "acerac/core/seeding.h"
 #include "acerac/core/strings.h"
 
 namespace acerac::baselines {
@@ -150,26 +151,6 @@ void soft_update(torch::nn::Module& target, const torch::nn::Module& online, dou
 // ---------------------------------------------------------------------------------------------
 
 namespace {
-
-// LibTorch's layer initialisers draw from the global CPU generator. Seeding it from the agent's
-// seed for the duration of construction makes the networks a function of that seed alone, and
-// restoring it afterwards leaves the caller's random stream untouched.
-class ScopedGlobalSeed {
-  public:
-    explicit ScopedGlobalSeed(uint64_t seed) : gen_(at::detail::getDefaultCPUGenerator()) {
-        std::lock_guard<std::mutex> lock(gen_.mutex());
-        saved_ = gen_.get_state();
-        gen_.set_current_seed(seed);
-    }
-    ~ScopedGlobalSeed() {
-        std::lock_guard<std::mutex> lock(gen_.mutex());
-        gen_.set_state(saved_);
-    }
-
-  private:
-    at::Generator gen_;
-    torch::Tensor saved_;
-};
 
 std::vector<ReplayField> replay_fields(int obs_dim, int act_dim) {
     return {{"obs", {obs_dim}, torch::kFloat32},

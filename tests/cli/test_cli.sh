@@ -99,6 +99,21 @@ expect_error "config: unknown algo" "nope" train --config "$tmp/bad.ini" --run-d
 printf 'algo = "random"\nenv = "Nope"\n' > "$tmp/bad.ini"
 expect_error "config: unknown env" "Nope" train --config "$tmp/bad.ini" --run-dir "$tmp/e9"
 
+# --- time scale: time-dependent options rescaled to their real-time meaning, flags kept
+if "$bin" envs | grep -q '^Hopper' && "$bin" train --algo acerac --env Hopper --help > /dev/null 2>&1; then
+    "$bin" train --algo acerac --env Hopper --time-scale 3 --steps 0 --eval-episodes 1 --memory 1000 \
+        --run-dir "$tmp/ts3" > /dev/null 2>&1 || fail "time-scale 3 run failed"
+    c=$tmp/ts3/config.ini
+    val() { grep "^$1 = " "$c" | sed 's/.* = //'; }
+    python3 -c "import sys; g,a,t,l,e,m,r=sys.argv[1:]; \
+assert abs(float(g)-0.99**(1/3))<1e-12 and abs(float(a)-0.5**(1/3))<1e-12, (g,a); \
+assert (t,l,e,m,r)==('12','3000','90000','1000','false'), (t,l,e,m,r)" \
+        "$(val gamma)" "$(val alpha)" "$(val tau)" "$(val learning-starts)" "$(val eval-every)" \
+        "$(val memory)" "$(val rescale-for-time-scale)" \
+        && pass "time-scale 3: gamma^(1/3), alpha^(1/3), tau/learning-starts/eval-every x3, --memory kept" \
+        || fail "time-scale rescaling: $(grep -E '^(gamma|alpha|tau|learning-starts|eval-every|memory|rescale)' "$c")"
+fi
+
 # --- evaluate: the last checkpoint of a run
 "$bin" train --algo random --env Pendulum --steps 400 --eval-every 200 --checkpoint-every 200 \
     --run-dir "$tmp/evalrun" > /dev/null 2>&1
