@@ -8,6 +8,7 @@ acerac_set_warnings(acerac_env_core)
 # The framework core with LibTorch: VecEnv, Agent interface and registry, replay, trainer.
 add_library(acerac_core
     core/agent.cpp
+    core/compute_threads.cpp
     core/mlp.cpp
     core/replay.cpp
     core/run_files.cpp
@@ -17,7 +18,7 @@ add_library(acerac_core
     core/vec_env.cpp)
 add_library(acerac::core ALIAS acerac_core)
 target_link_libraries(acerac_core PUBLIC acerac::env_core acerac::torch spdlog::spdlog Threads::Threads
-    PRIVATE Eigen3::Eigen)
+    PRIVATE Eigen3::Eigen ${CMAKE_DL_LIBS})
 # LibTorch headers dominate compile time; one precompiled header shared by every torch target.
 target_precompile_headers(acerac_core PRIVATE core/torch_pch.h)
 acerac_set_warnings(acerac_core)

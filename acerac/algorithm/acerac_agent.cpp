@@ -4,9 +4,11 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
+#include "acerac/core/archive.h"
 #include "acerac/core/strings.h"
 
 namespace acerac {
@@ -107,7 +109,8 @@ AceracAgent::AceracAgent(const AgentContext& context, const AceracOptions& optio
       // The ring holds --memory transitions in total, spread over the env columns.
       replay_(options_.memory() / num_envs_, num_envs_, replay_fields(obs_dim_, act_dim_)),
       sampler_(options_.tau(), context.seed ^ kSamplerStream),
-      precisions_(ar1_prefix_precisions(options_.tau(), options_.alpha())) {
+      precisions_(ar1_prefix_precisions(options_.tau(), options_.alpha())),
+      update_pool_(std::make_unique<ThreadPool>(std::min(context.update_threads, 2))) {
     // Two separate Adam optimisers (β 0.9, 0.999, no weight decay), as the authors.
     actor_optimizer_ = std::make_unique<torch::optim::Adam>(
         actor_->parameters(),
@@ -182,17 +185,15 @@ WindowBatch gather_window_batch(const ReplayStorage& storage, const Windows& win
 
 // =================================== losses ===================================
 
-AceracLosses acerac_losses(Mlp& actor, Mlp& critic, const WindowBatch& w,
-                           const Ar1Precisions& precisions, const LossConstants& c) {
+// The actor's half: every term that depends on θ (Sec. 4.1 points 2-3 and the penalty L).
+ActorTerms actor_terms(Mlp& actor, const WindowBatch& w, const Ar1Precisions& precisions,
+                       const LossConstants& c) {
     const int64_t batch = w.obs.size(0), tau = w.obs.size(1), d = w.action.size(2);
-    const auto opts = w.obs.options();
-    const auto steps = torch::arange(tau + 1, opts);
-    const auto alpha_pow = torch::pow(c.alpha, steps.slice(0, 1)).view({1, tau, 1});  // α^{k+1}
-    const auto gamma_pow = torch::pow(c.gamma, steps);                                // γ^k
+    const auto steps = torch::arange(1, tau + 1, w.obs.options());
+    const auto alpha_pow = torch::pow(c.alpha, steps).view({1, tau, 1});  // α^{k+1}
     const auto valid = w.valid;
     const auto valid_steps = valid.unsqueeze(2);
     const auto has_prev = w.has_prev.unsqueeze(1);
-    const auto length = valid.sum(1);  // L
 
     // Point 2: the previous noise, conditioning the window when s_{i-1} is in the same episode.
     // Acting time: ξ_{i-1} = a_{i-1} − A_{i-1}; now: a_{i-1} − A(s_{i-1}; θ), a constant in θ.
@@ -206,62 +207,79 @@ AceracLosses acerac_losses(Mlp& actor, Mlp& critic, const WindowBatch& w,
 
     // Point 3: η_{i+k} = α^{k+1} ξ̂_{i-1} (eq. mu^k), the centred action sequences
     //   x_now  = ā − Ā(s̄; θ) − η̄,   x_then = ā − Ā − μ̄,   zero past the window's end.
-    const auto mean_now = actor->forward(w.obs.reshape({batch * tau, -1})).reshape({batch, tau, d});
-    const auto x_now = (w.action - mean_now - alpha_pow * xi_prev_now.unsqueeze(1)) * valid_steps;
+    ActorTerms t;
+    t.mean_now = actor->forward(w.obs.reshape({batch * tau, -1})).reshape({batch, tau, d});
+    const auto x_now = (w.action - t.mean_now - alpha_pow * xi_prev_now.unsqueeze(1)) * valid_steps;
     const auto x_then = (w.action - w.mean - alpha_pow * xi_prev_then.unsqueeze(1)) * valid_steps;
 
     // ln φ(ā; Ā(θ)+η̄, Ω2ⁿ) for every prefix n, up to the constant that cancels everywhere (σ is
     // fixed): −½ xᵀ(Ω2ⁿ)⁻¹x with the closed-form block-tridiagonal precisions.
-    const auto log_phi_now =
-        -0.5 * ar1_prefix_quadratic_forms(x_now, w.has_prev, precisions, c.sigma);
-    torch::Tensor log_phi_then;
+    t.log_phi_now = -0.5 * ar1_prefix_quadratic_forms(x_now, w.has_prev, precisions, c.sigma);
     {
         torch::NoGradGuard no_grad;
-        log_phi_then = -0.5 * ar1_prefix_quadratic_forms(x_then, w.has_prev, precisions, c.sigma);
+        t.log_phi_then = -0.5 * ar1_prefix_quadratic_forms(x_then, w.has_prev, precisions, c.sigma);
     }
+
+    // Bound penalty L(s, θ): squared hinge of A outside [-1, 1] (the VecEnv's normalised box),
+    // summed over dimensions, averaged over the window's valid steps, times β.
+    const auto outside = torch::relu(t.mean_now.abs() - 1.0);
+    t.penalty = c.bound_penalty * ((outside.square().sum(2) * valid).sum(1) / valid.sum(1)).mean();
+    return t;
+}
+
+// The critic's half: V(s_i; ν) and the bootstrap values V(s_{i+n}).
+CriticTerms critic_terms(Mlp& critic, const WindowBatch& w) {
+    const int64_t batch = w.obs.size(0), tau = w.obs.size(1);
+    CriticTerms t;
+    t.value_start = critic->forward(w.obs.select(1, 0)).squeeze(1);  // V(s_i; ν)
+    torch::NoGradGuard no_grad;
+    // V(s_{i+n}) = 0 when s_{i+n} is terminal; a truncated window bootstraps its true final obs.
+    t.value_next = critic->forward(w.next_obs.reshape({batch * tau, -1})).reshape({batch, tau});
+    t.value_next = t.value_next * (1.0 - w.terminated);
+    return t;
+}
+
+AceracLosses combine_terms(const ActorTerms& a, const CriticTerms& v, const WindowBatch& w,
+                           const LossConstants& c) {
+    const int64_t tau = w.obs.size(1);
+    const auto gamma_pow = torch::pow(c.gamma, torch::arange(tau + 1, w.obs.options()));  // γ^k
+    const auto valid = w.valid;
+    const auto length = valid.sum(1);  // L
+
     // eq. (gen:temp:diff), second factor: ψ_b(φ_now/φ_then), ψ_b(x) = b tanh(x/b). exp overflow
     // to +inf is harmless: tanh(inf) = 1 gives b.
-    const auto psi = c.b * torch::tanh(torch::exp(log_phi_now.detach() - log_phi_then) / c.b);
+    const auto psi = c.b * torch::tanh(torch::exp(a.log_phi_now.detach() - a.log_phi_then) / c.b);
 
     // eq. (gen:temp:diff), first factor: r_i + … + γ^{n-1} r_{i+n-1} + γⁿ V(s_{i+n}) − V(s_i).
-    // V(s_{i+n}) = 0 when s_{i+n} is terminal; a truncated window bootstraps its true final obs.
-    const auto value_start = critic->forward(w.obs.select(1, 0)).squeeze(1);  // V(s_i; ν)
-    torch::Tensor value_next;
-    {
-        torch::NoGradGuard no_grad;
-        value_next = critic->forward(w.next_obs.reshape({batch * tau, -1})).reshape({batch, tau});
-        value_next = value_next * (1.0 - w.terminated);
-    }
     const auto returns =
         torch::cumsum(w.reward * (valid * c.reward_scale) * gamma_pow.slice(0, 0, tau), 1);
     const auto td =
-        returns + gamma_pow.slice(0, 1) * value_next - value_start.detach().unsqueeze(1);
+        returns + gamma_pow.slice(0, 1) * v.value_next - v.value_start.detach().unsqueeze(1);
 
     // dⁿ_i = TD·ψ for n ≤ L. `where`, not a product, so padding can never leak a NaN or inf in.
     const auto dn = torch::where(valid > 0, td * psi, torch::zeros_like(td));
     // The paper's 1/τ over n = 1..τ is 1/L over the prefixes the window really has (notes §4).
     const auto dn_mean = dn / length.unsqueeze(1);
 
-    // Bound penalty L(s, θ): squared hinge of A outside [-1, 1] (the VecEnv's normalised box),
-    // summed over dimensions, averaged over the window's valid steps, times β.
-    const auto outside = torch::relu(mean_now.abs() - 1.0);
-    const auto penalty =
-        c.bound_penalty * ((outside.square().sum(2) * valid).sum(1) / length).mean();
-
     AceracLosses out;
     // eq. (Actor:adj): Δθ = (1/L) Σ_n ∇θ ln φ(ā; Ā(θ)+η̄, Ω2ⁿ) dⁿ − ∇θ L; the loss is −Δθ's
     // potential.
-    out.actor = -(dn_mean * log_phi_now).sum(1).mean() + penalty;
+    out.actor = -(dn_mean * a.log_phi_now).sum(1).mean() + a.penalty;
     // eq. (Critic:adj): Δν = (1/L) Σ_n ∇ν V(s_i; ν) dⁿ (a semi-gradient: dⁿ is a constant).
-    out.critic = -(value_start * dn_mean.sum(1)).mean();
+    out.critic = -(v.value_start * dn_mean.sum(1)).mean();
     out.td = td;
     out.psi = psi;
     out.d = dn;
-    out.penalty = penalty.detach();
-    out.log_ratio = (log_phi_now.detach() - log_phi_then) * valid;
-    out.value = value_start.detach();
-    out.mean_now = mean_now.detach();
+    out.penalty = a.penalty.detach();
+    out.log_ratio = (a.log_phi_now.detach() - a.log_phi_then) * valid;
+    out.value = v.value_start.detach();
+    out.mean_now = a.mean_now.detach();
     return out;
+}
+
+AceracLosses acerac_losses(Mlp& actor, Mlp& critic, const WindowBatch& w,
+                           const Ar1Precisions& precisions, const LossConstants& c) {
+    return combine_terms(actor_terms(actor, w, precisions, c), critic_terms(critic, w), w, c);
 }
 
 // =================================== update ===================================
@@ -299,16 +317,33 @@ Metrics AceracAgent::update() {
     for (int64_t s = 0; s < steps; ++s) {
         Windows windows = sampler_.sample(replay_, options_.batch_size());
         WindowBatch batch = gather_window_batch(replay_, windows);
-        AceracLosses losses = acerac_losses(actor_, critic_, batch, precisions_, constants);
-
-        actor_optimizer_->zero_grad();
-        critic_optimizer_->zero_grad();
-        // The two losses share no parameters (every cross term is detached): one backward pass.
-        (losses.actor + losses.critic).backward();
-        const double actor_grad = grad_norm(actor_->parameters());
-        const double critic_grad = grad_norm(critic_->parameters());
-        actor_optimizer_->step();
-        critic_optimizer_->step();
+        // The actor's and the critic's halves share no parameters and meet only in the constants
+        // TD and ψ, so each half runs forward, then backward and Adam, on its own thread (with
+        // one update thread, both run here in turn; the numbers are the same).
+        ActorTerms actor_half;
+        CriticTerms critic_half;
+        update_pool_->parallel_for(2, [&](int half) {
+            if (half == 0) {
+                actor_half = actor_terms(actor_, batch, precisions_, constants);
+            } else {
+                critic_half = critic_terms(critic_, batch);
+            }
+        });
+        AceracLosses losses = combine_terms(actor_half, critic_half, batch, constants);
+        double actor_grad = 0, critic_grad = 0;
+        update_pool_->parallel_for(2, [&](int half) {
+            if (half == 0) {
+                actor_optimizer_->zero_grad();
+                losses.actor.backward();
+                actor_grad = grad_norm(actor_->parameters());
+                actor_optimizer_->step();
+            } else {
+                critic_optimizer_->zero_grad();
+                losses.critic.backward();
+                critic_grad = grad_norm(critic_->parameters());
+                critic_optimizer_->step();
+            }
+        });
         ++gradient_steps_done_;
 
         // Metrics over the valid prefixes only, gathered into one tensor (one sync).
@@ -356,15 +391,10 @@ Metrics AceracAgent::update() {
 // =================================== checkpoints ===================================
 
 void AceracAgent::save(torch::serialize::OutputArchive& archive) const {
-    auto sub = [&](const char* key, auto&& write) {
-        torch::serialize::OutputArchive a;
-        write(a);
-        archive.write(key, a);
-    };
-    sub("actor", [&](auto& a) { actor_->save(a); });
-    sub("critic", [&](auto& a) { critic_->save(a); });
-    sub("actor_optimizer", [&](auto& a) { actor_optimizer_->save(a); });
-    sub("critic_optimizer", [&](auto& a) { critic_optimizer_->save(a); });
+    write_sub(archive, "actor", *actor_);
+    write_sub(archive, "critic", *critic_);
+    write_sub(archive, "actor_optimizer", *actor_optimizer_);
+    write_sub(archive, "critic_optimizer", *critic_optimizer_);
     replay_.save(archive, "replay/");
     noise_.save(archive, "noise/");
     archive.write("sampler_rng", sampler_.generator().get_state());
@@ -374,26 +404,18 @@ void AceracAgent::save(torch::serialize::OutputArchive& archive) const {
 }
 
 void AceracAgent::load(torch::serialize::InputArchive& archive) {
-    auto sub = [&](const char* key, auto&& read) {
-        torch::serialize::InputArchive a;
-        archive.read(key, a);
-        read(a);
-    };
-    sub("actor", [&](auto& a) { actor_->load(a); });
-    sub("critic", [&](auto& a) { critic_->load(a); });
-    sub("actor_optimizer", [&](auto& a) { actor_optimizer_->load(a); });
-    sub("critic_optimizer", [&](auto& a) { critic_optimizer_->load(a); });
+    read_sub(archive, "actor", *actor_);
+    read_sub(archive, "critic", *critic_);
+    read_sub(archive, "actor_optimizer", *actor_optimizer_);
+    read_sub(archive, "critic_optimizer", *critic_optimizer_);
     replay_.load(archive, "replay/");
     noise_.load(archive, "noise/");
-    torch::Tensor rng, counters, last_mean;
-    archive.read("sampler_rng", rng);
-    sampler_.generator().set_state(rng);
-    archive.read("counters", counters);
+    sampler_.generator().set_state(read_tensor(archive, "sampler_rng"));
+    const torch::Tensor counters = read_tensor(archive, "counters");
     env_steps_ = counters[0].item<int64_t>();
     gradient_steps_done_ = counters[1].item<int64_t>();
     has_last_mean_ = counters[2].item<int64_t>() != 0;
-    archive.read("last_mean", last_mean);
-    last_mean_ = last_mean.clone();
+    last_mean_ = read_tensor(archive, "last_mean");
 }
 
 }  // namespace acerac

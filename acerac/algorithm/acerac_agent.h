@@ -22,6 +22,7 @@
 #include "acerac/core/agent.h"
 #include "acerac/core/mlp.h"
 #include "acerac/core/replay.h"
+#include "acerac/core/thread_pool.h"
 
 namespace acerac {
 
@@ -110,6 +111,26 @@ struct AceracLosses {
     torch::Tensor mean_now;   // [B, τ, d] A(s_{i+k}; θ)
 };
 
+// The actor's and the critic's halves of a gradient step share no parameters (every cross term
+// is a constant), so the update can compute them on two threads; acerac_losses runs them in turn.
+struct ActorTerms {
+    torch::Tensor mean_now;      // [B, τ, d] A(s_{i+k}; θ), differentiable
+    torch::Tensor log_phi_now;   // [B, τ] ln φ of every prefix under θ (up to a constant)
+    torch::Tensor log_phi_then;  // [B, τ] the same under the acting-time means, a constant
+    torch::Tensor penalty;       // scalar β·L(s, θ), differentiable
+};
+ActorTerms actor_terms(Mlp& actor, const WindowBatch& batch, const Ar1Precisions& precisions,
+                       const LossConstants& constants);
+
+struct CriticTerms {
+    torch::Tensor value_start;  // [B] V(s_i; ν), differentiable
+    torch::Tensor value_next;   // [B, τ] V(s_{i+k+1}), 0 where that state is terminal; a constant
+};
+CriticTerms critic_terms(Mlp& critic, const WindowBatch& batch);
+
+AceracLosses combine_terms(const ActorTerms& actor, const CriticTerms& critic,
+                           const WindowBatch& batch, const LossConstants& constants);
+
 AceracLosses acerac_losses(Mlp& actor, Mlp& critic, const WindowBatch& batch,
                            const Ar1Precisions& precisions, const LossConstants& constants);
 
@@ -144,6 +165,7 @@ class AceracAgent : public Agent {
     ReplayStorage replay_;
     WindowSampler sampler_;
     Ar1Precisions precisions_;
+    std::unique_ptr<ThreadPool> update_pool_;  // the actor's and the critic's halves of a step
     torch::Tensor last_mean_;  // A(s_t) of the last kExplore act(), stored by observe()
     bool has_last_mean_ = false;
     int64_t env_steps_ = 0, gradient_steps_done_ = 0;

@@ -26,6 +26,18 @@ struct Metrics {
     std::vector<std::pair<std::string, double>> values;
     void add(const std::string& name, double value) { values.emplace_back(name, value); }
     bool empty() const { return values.empty(); }
+    // Element-wise sum with another gradient step's metrics (the same names in the same order),
+    // and the division that turns such a sum into the mean over the steps of one update().
+    void accumulate(const Metrics& step) {
+        if (values.empty()) {
+            values = step.values;
+            return;
+        }
+        for (size_t i = 0; i < values.size(); ++i) values[i].second += step.values[i].second;
+    }
+    void divide(double count) {
+        for (auto& v : values) v.second /= count;
+    }
 };
 
 // What an agent is built for.
@@ -33,6 +45,9 @@ struct AgentContext {
     EnvSpec spec;       // actions are normalised to [-1, 1]^act_dim by the VecEnv
     int num_envs = 1;   // training envs acting in parallel (per-env exploration state)
     uint64_t seed = 0;  // drives every random number the agent draws
+    // Threads an agent may use inside update() for independent work (actor vs critic); results
+    // must not depend on it. The caller keeps BLAS at one thread per stream when this is > 1.
+    int update_threads = 1;
 };
 
 class Agent {

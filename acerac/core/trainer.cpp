@@ -80,6 +80,7 @@ void TrainOptions::validate() const {
     at_least("eval_episodes", eval_episodes_, 1);
     at_least("num_envs", num_envs_, 1);
     at_least("env_threads", env_threads_, 1);
+    at_least("update_threads", update_threads_, 1);
     at_least("log_every", log_every_, 1);
     at_least("checkpoint_every", checkpoint_every_, 0);
     at_least("time_scale", time_scale_, 1);

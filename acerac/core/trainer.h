@@ -24,6 +24,7 @@ struct TrainOptions {
     TORCH_ARG(int64_t, eval_episodes) = 5;    // deterministic episodes per evaluation (paper: 5)
     TORCH_ARG(int64_t, num_envs) = 1;         // parallel training envs (paper: 1)
     TORCH_ARG(int64_t, env_threads) = 1;      // threads stepping the envs
+    TORCH_ARG(int64_t, update_threads) = 2;   // threads inside an agent's update (same results)
     TORCH_ARG(int64_t, log_every) = 1000;     // env steps between progress.csv rows
     TORCH_ARG(int64_t, checkpoint_every) = 30'000;   // env steps between checkpoints (0: never)
     TORCH_ARG(int64_t, time_scale) = 1;              // K: control step divided by K (Bullet envs)
@@ -39,6 +40,9 @@ struct TrainOptions {
         f("eval_episodes", eval_episodes_, "deterministic episodes per evaluation (paper: 5)");
         f("num_envs", num_envs_, "parallel training environments (paper: 1)");
         f("env_threads", env_threads_, "threads stepping the environments");
+        f("update_threads", update_threads_,
+          "threads an agent's update may use for independent work, e.g. actor and critic "
+          "(results do not depend on it; use 1 when several runs share the cores)");
         f("log_every", log_every_, "environment steps between progress.csv rows");
         f("checkpoint_every", checkpoint_every_,
           "environment steps between checkpoints (0: only on SIGINT/SIGTERM)");

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "acerac/core/archive.h"
 #include "acerac/core/seeding.h"
 #include "acerac/core/strings.h"
 
@@ -239,16 +240,8 @@ bool SacAgent::ready_to_update() const { return env_steps_ >= options_.learning_
 Metrics SacAgent::update() {
     const int64_t steps = options_.gradient_steps() * num_envs_;
     Metrics mean;
-    for (int64_t k = 0; k < steps; ++k) {
-        Metrics m = gradient_step();
-        if (mean.empty()) {
-            mean = m;
-        } else {
-            for (size_t i = 0; i < m.values.size(); ++i)
-                mean.values[i].second += m.values[i].second;
-        }
-    }
-    for (auto& v : mean.values) v.second /= static_cast<double>(steps);
+    for (int64_t k = 0; k < steps; ++k) mean.accumulate(gradient_step());
+    mean.divide(static_cast<double>(steps));
     return mean;
 }
 
@@ -325,23 +318,6 @@ Metrics SacAgent::gradient_step() {
 // Checkpoints: networks, optimisers, temperature, replay, generators, counters
 // ---------------------------------------------------------------------------------------------
 
-namespace {
-
-template <typename T>
-void write_sub(torch::serialize::OutputArchive& archive, const std::string& key, const T& obj) {
-    torch::serialize::OutputArchive sub;
-    obj.save(sub);
-    archive.write(key, sub);
-}
-template <typename T>
-void read_sub(torch::serialize::InputArchive& archive, const std::string& key, T& obj) {
-    torch::serialize::InputArchive sub;
-    archive.read(key, sub);
-    obj.load(sub);
-}
-
-}  // namespace
-
 void SacAgent::save(torch::serialize::OutputArchive& archive) const {
     write_sub(archive, "actor", *actor_);
     write_sub(archive, "q1", *q1_);
@@ -367,12 +343,7 @@ void SacAgent::load(torch::serialize::InputArchive& archive) {
     read_sub(archive, "actor_optimizer", *actor_optimizer_);
     read_sub(archive, "q_optimizer", *q_optimizer_);
     read_sub(archive, "alpha_optimizer", *alpha_optimizer_);
-    // A fresh tensor per read: InputArchive::read re-points a defined tensor's storage.
-    auto read = [&](const char* key) {
-        torch::Tensor t;
-        archive.read(key, t);
-        return t;
-    };
+    auto read = [&](const char* key) { return read_tensor(archive, key); };
     {
         torch::NoGradGuard no_grad;
         log_alpha_.copy_(read("log_alpha"));  // in place: the optimiser holds this tensor

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "acerac/algorithm/acerac_agent.h"
+#include "acerac/core/compute_threads.h"
 #include "acerac/core/vec_env.h"
 #include "experiments/registrations.h"
 
@@ -88,15 +89,23 @@ Timing time_gemm(const Gemm& s, int reps) {
     return {median(t), median(cpu)};
 }
 
+// One thread layout: update threads inside the agent and OpenBLAS threads per BLAS call.
+struct Layout {
+    int update_threads, blas_threads;
+    std::string name() const {
+        return std::to_string(update_threads) + " update thread" + (update_threads > 1 ? "s" : "") +
+               ", OpenBLAS " + std::to_string(blas_threads);
+    }
+};
+
 // End-to-end training on the real Ant env: act, step, store and (after learning starts) one
-// update per env step, as the Trainer's loop. Returns env steps/s over the timed steps (wall and
+// update per env step, as the Trainer's loop. Prints env steps/s over the timed steps (wall and
 // process CPU).
-void ant_end_to_end(int64_t timed_steps) {
-    acerac::register_builtin();
+void ant_end_to_end(int64_t timed_steps, const Layout& layout) {
     auto env = acerac::make_vec_env("Ant", acerac::EnvOptions{}, 1, 1);
     acerac::AceracOptions options;  // paper defaults, learning starts after 1000 steps
     options.memory(100000);
-    acerac::AceracAgent agent({env->spec(), 1, 0}, options);
+    acerac::AceracAgent agent({env->spec(), 1, 0, layout.update_threads}, options);
     env->reset(0);
     auto step = [&] {
         auto action = agent.act(env->obs(), env->episode_start(), acerac::ActMode::kExplore);
@@ -110,26 +119,17 @@ void ant_end_to_end(int64_t timed_steps) {
     for (int64_t i = 0; i < timed_steps; ++i) step();
     const double wall = ms_since(t0), cpu = process_cpu_ms() - c0;
     std::printf(
-        "Ant end to end (1 env, 1 update/step, %lld steps after learning starts): "
-        "%.1f steps/s wall, %.1f steps/s per CPU-second (%.2f ms wall, %.2f ms CPU "
-        "per step)\n",
-        static_cast<long long>(timed_steps), timed_steps * 1e3 / wall, timed_steps * 1e3 / cpu,
-        wall / timed_steps, cpu / timed_steps);
+        "  Ant end to end (1 env, 1 update/step, %lld steps): %.1f steps/s wall "
+        "(%.2f ms wall, %.2f ms CPU per step)\n",
+        static_cast<long long>(timed_steps), timed_steps * 1e3 / wall, wall / timed_steps,
+        cpu / timed_steps);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-    // As the acerac binary: keep large blocks in the heap (glibc would mmap/munmap every tensor
-    // >= 128 KiB; page faults dominated the update in these VMs, perf-notes).
-    mallopt(M_MMAP_THRESHOLD, 256 << 20);
-    mallopt(M_TRIM_THRESHOLD, 512 << 20);
-    at::set_num_threads(1);  // one LibTorch thread; OpenBLAS keeps its own pool
-    const int iterations = argc > 1 ? std::atoi(argv[1]) : 200;
-    const int64_t ant_steps = argc > 2 ? std::atoll(argv[2]) : 400;
-
+// Median wall and CPU ms of one update with the agent's replay filled with random data.
+Timing time_update(const Layout& layout, int iterations) {
     const int64_t obs = 28, act = 8;
     acerac::AceracOptions options;  // paper defaults: B 256, τ 4, 256-256 tanh
+    options.memory(20000);
     acerac::EnvSpec spec;
     spec.name = "AntDims";
     spec.obs_dim = static_cast<int>(obs);
@@ -138,8 +138,7 @@ int main(int argc, char** argv) {
     spec.action_high.assign(act, 1.0);
     spec.max_episode_steps = 1000;
     torch::manual_seed(0);
-    options.memory(20000);
-    acerac::AceracAgent agent({spec, 1, 0}, options);
+    acerac::AceracAgent agent({spec, 1, 0, layout.update_threads}, options);
 
     // Fill the replay with 10k random transitions, episodes of 1000 steps (some terminated early).
     acerac::StepBatch b;
@@ -153,44 +152,83 @@ int main(int argc, char** argv) {
         b.truncated = torch::full({1}, t % 1000 == 999, torch::kBool);
         agent.observe(b);
     }
-
-    std::vector<double> times, cpu_times, thread_times;
+    std::vector<double> times, cpu_times;
     for (int i = 0; i < 20; ++i) agent.update();
     for (int i = 0; i < iterations; ++i) {
         auto t0 = Clock::now();
-        const double c0 = process_cpu_ms(), th0 = thread_cpu_ms();
+        const double c0 = process_cpu_ms();
         agent.update();
-        thread_times.push_back(thread_cpu_ms() - th0);
         cpu_times.push_back(process_cpu_ms() - c0);
         times.push_back(ms_since(t0));
     }
-    const double update_ms = median(times), update_cpu_ms = median(cpu_times);
+    return {median(times), median(cpu_times)};
+}
 
-    double flops = 0, roofline_ms = 0, roofline_cpu_ms = 0;
+}  // namespace
+
+int main(int argc, char** argv) {
+    // As the acerac binary: keep large blocks in the heap (glibc would mmap/munmap every tensor
+    // >= 128 KiB; page faults dominated the update in these VMs, perf-notes).
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+    at::set_num_threads(1);  // one LibTorch thread, as configure_compute_threads()
+    const int iterations = argc > 1 ? std::atoi(argv[1]) : 200;
+    const int64_t ant_steps = argc > 2 ? std::atoll(argv[2]) : 400;
+    acerac::register_builtin();
+
+    const int64_t obs = 28, act = 8;
+    const acerac::AceracOptions options;
+    const int default_blas = acerac::blas_threads();
+    if (default_blas < 0) std::printf("warning: LibTorch is not running on OpenBLAS\n");
+    std::printf(
+        "ACERAC update, Ant dims (obs %lld, act %lld), batch %lld, tau %lld, hidden 256-256, "
+        "LibTorch threads %d, OpenBLAS default threads %d\n",
+        static_cast<long long>(obs), static_cast<long long>(act),
+        static_cast<long long>(options.batch_size()), static_cast<long long>(options.tau()),
+        at::get_num_threads(), default_blas);
+
+    // The roofline: the update's GEMMs timed alone, on one OpenBLAS thread and on the default
+    // count. One thread is the reference: on 2 cores that is one core's GEMM throughput.
+    double flops = 0;
     for (const Gemm& g :
          update_gemms(obs, act, options.batch_size(), options.tau(), options.hidden())) {
         flops += g.flops();
-        const Timing t = time_gemm(g, 30);
-        roofline_ms += t.wall_ms;
-        roofline_cpu_ms += t.cpu_ms;
     }
-    const char* blas_threads = std::getenv("OPENBLAS_NUM_THREADS");
-    std::printf(
-        "ACERAC update, Ant dims (obs %lld, act %lld), batch %lld, tau %lld, hidden 256-256\n",
-        static_cast<long long>(obs), static_cast<long long>(act),
-        static_cast<long long>(options.batch_size()), static_cast<long long>(options.tau()));
-    std::printf("threads: LibTorch %d, OPENBLAS_NUM_THREADS=%s\n", at::get_num_threads(),
-                blas_threads ? blas_threads : "(unset)");
+    auto roofline = [&](int threads) {
+        acerac::set_blas_threads(threads);
+        double ms = 0;
+        for (const Gemm& g :
+             update_gemms(obs, act, options.batch_size(), options.tau(), options.hidden())) {
+            ms += time_gemm(g, 30).wall_ms;
+        }
+        return ms;
+    };
+    const double roof1 = roofline(1);
+    const double roof_default = default_blas > 1 ? roofline(default_blas) : roof1;
     std::printf("update FLOPs (GEMMs): %.3f GFLOP\n", flops * 1e-9);
     std::printf(
-        "update: %.2f ms wall, %.2f ms CPU (all threads), %.2f ms main-thread CPU, "
-        "medians over %d (%.1f GFLOP/s wall)\n",
-        update_ms, update_cpu_ms, median(thread_times), iterations, flops * 1e-6 / update_ms);
-    std::printf("GEMM roofline on the same shapes: %.2f ms wall, %.2f ms CPU (%.1f GFLOP/s)\n",
-                roofline_ms, roofline_cpu_ms, flops * 1e-6 / roofline_ms);
-    std::printf("update at %.1f %% of the GEMM roofline (wall), %.1f %% (CPU)\n",
-                100.0 * roofline_ms / update_ms, 100.0 * roofline_cpu_ms / update_cpu_ms);
-    std::fflush(stdout);
-    if (ant_steps > 0) ant_end_to_end(ant_steps);
+        "GEMM roofline on the same shapes: %.2f ms on 1 OpenBLAS thread (%.1f GFLOP/s), "
+        "%.2f ms on %d (%.1f GFLOP/s)\n",
+        roof1, flops * 1e-6 / roof1, roof_default, std::max(default_blas, 1),
+        flops * 1e-6 / roof_default);
+
+    std::vector<Layout> layouts = {{1, std::max(default_blas, 1)}, {1, 1}, {2, 1}};
+    if (default_blas <= 1) layouts.erase(layouts.begin());
+    for (const Layout& layout : layouts) {
+        acerac::set_blas_threads(layout.blas_threads);
+        const Timing t = time_update(layout, iterations);
+        // Two cores' roofline is half the one-thread time: what two perfectly balanced streams of
+        // GEMMs could reach.
+        const double roof = layout.update_threads > 1 ? roof1 / 2 : std::min(roof1, roof_default);
+        std::printf(
+            "%s: update %.2f ms wall, %.2f ms CPU (median of %d; %.1f GFLOP/s) = %.1f %% of "
+            "the 1-thread roofline, %.1f %% of the %s roofline\n",
+            layout.name().c_str(), t.wall_ms, t.cpu_ms, iterations, flops * 1e-6 / t.wall_ms,
+            100.0 * roof1 / t.wall_ms, 100.0 * roof / t.wall_ms,
+            layout.update_threads > 1 ? "2-core" : "best single-stream");
+        std::fflush(stdout);
+        if (ant_steps > 0) ant_end_to_end(ant_steps, layout);
+        std::fflush(stdout);
+    }
     return 0;
 }

@@ -53,7 +53,7 @@ void run_evaluate(const EvaluateArgs& args) {
     env_options.time_scale = static_cast<int>(options.time_scale());
     auto eval_env = make_vec_env(env, env_options, static_cast<int>(args.episodes), 1);
     AgentContext context{eval_env->spec(), static_cast<int>(options.num_envs()),
-                         static_cast<uint64_t>(options.seed())};
+                         static_cast<uint64_t>(options.seed()), 1};
     auto agent = factory->make(context);
 
     torch::serialize::InputArchive ar, agent_ar;

@@ -15,6 +15,7 @@
 #include <set>
 
 #include "acerac/core/agent.h"
+#include "acerac/core/compute_threads.h"
 #include "acerac/core/env_registry.h"
 #include "acerac/core/run_files.h"
 #include "acerac/core/strings.h"
@@ -233,7 +234,9 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     env_options.time_scale = static_cast<int>(args.options.time_scale());
     auto probe = env_entry.make(env_options);  // checks the env options before any file exists
     AgentContext context{probe->spec(), static_cast<int>(args.options.num_envs()),
-                         static_cast<uint64_t>(args.options.seed())};
+                         static_cast<uint64_t>(args.options.seed()),
+                         static_cast<int>(args.options.update_threads())};
+    configure_compute_threads(context.update_threads);
     torch::manual_seed(static_cast<uint64_t>(args.options.seed()));
     auto agent = args.factory->make(context);
 
@@ -287,6 +290,7 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     logger->info("done: {} steps in {:.1f} s, final eval return {:.2f} ± {:.2f}", result.steps,
                  result.wall_time_s, result.last_eval.return_mean, result.last_eval.return_std);
     logger->info("results: {}/results.csv", run_dir);
+    logger->info("plot: scripts/plot {} (writes {}/learning_curves.png)", run_dir, run_dir);
     logger->flush();
 }
 

@@ -419,6 +419,49 @@ TEST_CASE("ACERAC save/load: a loaded agent continues identically", "[acerac][ch
     for (size_t i = 0; i < p.size(); ++i) CHECK(torch::equal(p[i], q[i]));
 }
 
+TEST_CASE("ACERAC update on two threads gives exactly the one-thread result", "[acerac][threads]") {
+    // The actor's and the critic's halves run concurrently with update_threads 2; nothing they
+    // compute may depend on it (no shared state, no order effect).
+    AceracOptions o;
+    o.hidden({64, 64}).memory(600).batch_size(64).learning_starts(50);
+    auto ctx1 = pendulum_context(2, 5), ctx2 = pendulum_context(2, 5);
+    ctx2.update_threads = 2;
+    torch::manual_seed(0);  // the networks' initial weights come from the global generator
+    AceracAgent serial(ctx1, o);
+    torch::manual_seed(0);
+    AceracAgent threaded(ctx2, o);
+    auto env = acerac::make_vec_env("Pendulum", acerac::EnvOptions{}, 2, 1);
+    env->reset(3);
+    int updates = 0;
+    for (int t = 0; t < 120; ++t) {
+        auto obs = env->obs().clone();
+        auto start = env->episode_start().clone();
+        auto action = serial.act(obs, start, ActMode::kExplore);
+        REQUIRE(torch::equal(action, threaded.act(obs, start, ActMode::kExplore)));
+        auto batch = copy_batch(env->step(action));
+        serial.observe(batch);
+        threaded.observe(batch);
+        if (!serial.ready_to_update()) continue;
+        auto m1 = serial.update();
+        auto m2 = threaded.update();
+        ++updates;
+        for (size_t i = 0; i < m1.values.size(); ++i) {
+            INFO(m1.values[i].first);
+            REQUIRE(m1.values[i].second == m2.values[i].second);
+        }
+    }
+    REQUIRE(updates > 50);
+    auto same_parameters = [](acerac::Mlp& a, acerac::Mlp& b) {
+        auto p = a->parameters(), q = b->parameters();
+        for (size_t i = 0; i < p.size(); ++i) {
+            if (!torch::equal(p[i], q[i])) return false;
+        }
+        return true;
+    };
+    CHECK(same_parameters(serial.actor(), threaded.actor()));
+    CHECK(same_parameters(serial.critic(), threaded.critic()));
+}
+
 namespace {
 
 // Applies `key = value` lines of an INI file to an options struct through for_each_field, the

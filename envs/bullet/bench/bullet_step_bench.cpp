@@ -46,15 +46,18 @@ Result measure(const acerac::envs::bullet::LocomotionConfig& config, int steps) 
     // The physics-only run replays the full run's actions and reset points, so both time the
     // same trajectory (the physics does not depend on the observation code).
     std::vector<int> reset_after;
+    // The loop is timed as a whole and the (rare) resets are timed alone and subtracted: two
+    // clock reads per step, one of them the thread-CPU clock (a real syscall, no vDSO), cost
+    // microseconds each in these VMs, a sizeable share of a 50-200 us step.
     auto run = [&](bool physics_only) {
         rng.seed(123);
         env.reset(0, obs.data());
-        double seconds = 0.0, cpu_seconds = 0.0;
+        double reset_seconds = 0.0, reset_cpu_seconds = 0.0;
         size_t next_reset = 0;
+        const auto start = Clock::now();
+        const double cpu_start = thread_cpu_seconds();
         for (int t = 0; t < steps; ++t) {
             for (double& a : action) a = uniform(rng);
-            const auto start = Clock::now();
-            const double cpu_start = thread_cpu_seconds();
             bool reset = false;
             if (physics_only) {
                 env.physics_step(action.data());
@@ -65,10 +68,17 @@ Result measure(const acerac::envs::bullet::LocomotionConfig& config, int steps) 
                 reset = out.terminated || out.truncated;
                 if (reset) reset_after.push_back(t);
             }
-            cpu_seconds += thread_cpu_seconds() - cpu_start;
-            seconds += std::chrono::duration<double>(Clock::now() - start).count();
-            if (reset) env.reset(std::nullopt, obs.data());
+            if (reset) {
+                const auto reset_start = Clock::now();
+                const double reset_cpu_start = thread_cpu_seconds();
+                env.reset(std::nullopt, obs.data());
+                reset_cpu_seconds += thread_cpu_seconds() - reset_cpu_start;
+                reset_seconds += std::chrono::duration<double>(Clock::now() - reset_start).count();
+            }
         }
+        const double cpu_seconds = thread_cpu_seconds() - cpu_start - reset_cpu_seconds;
+        const double seconds =
+            std::chrono::duration<double>(Clock::now() - start).count() - reset_seconds;
         return Rate{steps / seconds, steps / cpu_seconds};
     };
     Result r;

@@ -1,0 +1,18 @@
+// Thread settings for LibTorch and OpenBLAS. On 2 cores, LibTorch intra-op threads plus OpenBLAS
+// threads oversubscribe the machine (perf-notes: 1.5-5x slower updates with long tails); the fast
+// layout is one LibTorch thread and one OpenBLAS thread per stream of independent work.
+#pragma once
+
+namespace acerac {
+
+// One LibTorch intra-op thread; OpenBLAS at one thread when the agent runs `update_threads` > 1
+// streams of its own, else left at OpenBLAS's default. OPENBLAS_NUM_THREADS, when set, wins.
+void configure_compute_threads(int update_threads);
+
+// OpenBLAS's thread count, or -1 when LibTorch does not run on OpenBLAS.
+int blas_threads();
+
+// Sets OpenBLAS's thread count (benchmarks compare layouts); false when not on OpenBLAS.
+bool set_blas_threads(int threads);
+
+}  // namespace acerac
