@@ -1,6 +1,9 @@
 // A fixed pool of worker threads that runs index ranges in parallel and waits for all of them.
+// Idle threads spin briefly before blocking, so back-to-back short jobs (env steps) do not pay a
+// futex wake-up each.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -34,9 +37,9 @@ class ThreadPool {
     std::condition_variable done_cv_;
     const std::function<void(int)>* job_ = nullptr;
     int job_size_ = 0;
-    long generation_ = 0;
-    int pending_ = 0;
-    bool stopping_ = false;
+    std::atomic<long> generation_{0};
+    std::atomic<int> pending_{0};
+    std::atomic<bool> stopping_{false};
     std::exception_ptr error_;
 };
 

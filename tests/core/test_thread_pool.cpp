@@ -1,6 +1,8 @@
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "acerac/core/thread_pool.h"
@@ -22,5 +24,26 @@ TEST_CASE("ThreadPool calls every index exactly once and propagates exceptions",
         std::atomic<int> count{0};
         pool.parallel_for(8, [&](int) { count++; });
         REQUIRE(count == 8);
+    }
+}
+
+TEST_CASE("ThreadPool hands off back-to-back jobs (spinning) and after idle gaps (blocking)",
+          "[core]") {
+    for (int threads : {2, 3}) {
+        acerac::ThreadPool pool(threads);
+        std::vector<std::atomic<int>> hits(threads);
+        // Thousands of tiny jobs: workers catch each one while still spinning.
+        for (int rep = 0; rep < 5000; ++rep) pool.parallel_for(threads, [&](int i) { hits[i]++; });
+        // Gaps longer than the spin: workers block and must be woken.
+        for (int rep = 0; rep < 20; ++rep) {
+            std::this_thread::sleep_for(std::chrono::microseconds(500));
+            pool.parallel_for(threads, [&](int i) { hits[i]++; });
+        }
+        // A worker slower than the caller's spin: the caller must block until it is done.
+        pool.parallel_for(threads, [&](int i) {
+            if (i == threads - 1) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+            hits[i]++;
+        });
+        for (int i = 0; i < threads; ++i) CHECK(hits[i] == 5021);
     }
 }
