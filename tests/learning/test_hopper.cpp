@@ -24,7 +24,8 @@ void hopper_100k(const std::string& algo, double threshold) {
 }  // namespace
 
 TEST_CASE("ACERAC learns Hopper in 100k steps (paper: 1880 at 0.25M)", "[.slow][hopper][acerac]") {
-    hopper_100k("acerac", 500);
+    // Standing still for 1000 steps scores about 1000 (the alive bonus); 1851 was reached here.
+    hopper_100k("acerac", 1200);
 }
 
 TEST_CASE("SAC learns Hopper in 100k steps", "[.slow][hopper][sac]") { hopper_100k("sac", 500); }

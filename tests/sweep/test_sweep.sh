@@ -27,6 +27,12 @@ check_sweep() {  # dir label
 "$root/scripts/sweep" "${grid[@]}" --out "$tmp/local" -j 2 "${train[@]}" > "$tmp/local.out" 2>&1 \
     || fail "local sweep failed: $(tail -3 "$tmp/local.out")"
 check_sweep "$tmp/local" "local sweep"
+# As many processes as cores: each run's update gets one thread (no oversubscription).
+cores=$(nproc)
+want_threads=$(( cores / 2 > 0 ? cores / 2 : 1 ))
+grep -q "update-threads = $want_threads" "$tmp/local/Pendulum/random/seed0/config.ini" \
+    && pass "runs get cores / jobs = $want_threads update thread(s)" \
+    || fail "update-threads not $want_threads: $(grep update-threads "$tmp/local/Pendulum/random/seed0/config.ini")"
 # Seeds differ, the same seed reproduces.
 a=$(cut -d, -f2 "$tmp/local/Pendulum/random/seed0/results.csv" | tail -1)
 b=$(cut -d, -f2 "$tmp/local/Pendulum/random/seed1/results.csv" | tail -1)
