@@ -9,6 +9,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "acerac/core/archive.h"
 #include "acerac/core/seeding.h"
 #include "acerac/core/strings.h"
 
@@ -48,6 +49,9 @@ void AcerOptions::validate() const {
     require_at_least("learning_starts", learning_starts_, 1);
     if (!(bound_penalty_ >= 0)) {
         bad_flag("bound_penalty", format_double(bound_penalty_), "must be >= 0");
+    }
+    if (!(reward_scale_ > 0 && std::isfinite(reward_scale_))) {
+        bad_flag("reward_scale", format_double(reward_scale_), "must be > 0 and finite");
     }
     if (hidden_.empty()) bad_flag("hidden", "empty", "needs at least one layer");
     for (int64_t h : hidden_) require_at_least("hidden", h, 1);
@@ -205,16 +209,8 @@ bool AcerAgent::ready_to_update() const { return env_steps_ >= options_.learning
 Metrics AcerAgent::update() {
     const int64_t steps = options_.gradient_steps() * num_envs_;
     Metrics mean;
-    for (int64_t k = 0; k < steps; ++k) {
-        Metrics m = gradient_step();
-        if (mean.empty()) {
-            mean = m;
-        } else {
-            for (size_t i = 0; i < m.values.size(); ++i)
-                mean.values[i].second += m.values[i].second;
-        }
-    }
-    for (auto& v : mean.values) v.second /= static_cast<double>(steps);
+    for (int64_t k = 0; k < steps; ++k) mean.accumulate(gradient_step());
+    mean.divide(static_cast<double>(steps));
     return mean;
 }
 
@@ -233,7 +229,7 @@ Metrics AcerAgent::gradient_step() {
     };
     const torch::Tensor obs = gather("obs");  // [B, m, obs_dim]
     const torch::Tensor actions = gather("action");
-    const torch::Tensor rewards = gather("reward") * traj.mask;
+    const torch::Tensor rewards = gather("reward") * (traj.mask * options_.reward_scale());
     const torch::Tensor terminated = gather("terminated").to(torch::kFloat32);
     const torch::Tensor old_log_prob = gather("log_prob");
     const torch::Tensor flat_obs = obs.reshape({B * m, obs_dim_});
@@ -283,6 +279,8 @@ Metrics AcerAgent::gradient_step() {
     out.add("value_mean", v0.mean().item<double>());
     out.add("trajectory_length", traj.length.to(torch::kFloat64).mean().item<double>());
     out.add("weight_first_mean", weights.select(1, 0).mean().item<double>());
+    // Mean |A(s)|: above 1 the env's clipping hides the policy's drift from the return.
+    out.add("policy_mean_abs", mean0.detach().abs().mean().item<double>());
     return out;
 }
 
@@ -291,15 +289,10 @@ Metrics AcerAgent::gradient_step() {
 // ---------------------------------------------------------------------------------------------
 
 void AcerAgent::save(torch::serialize::OutputArchive& archive) const {
-    auto write_sub = [&](const std::string& key, const auto& obj) {
-        torch::serialize::OutputArchive sub;
-        obj.save(sub);
-        archive.write(key, sub);
-    };
-    write_sub("actor", *actor_);
-    write_sub("critic", *critic_);
-    write_sub("actor_optimizer", *actor_optimizer_);
-    write_sub("critic_optimizer", *critic_optimizer_);
+    write_sub(archive, "actor", *actor_);
+    write_sub(archive, "critic", *critic_);
+    write_sub(archive, "actor_optimizer", *actor_optimizer_);
+    write_sub(archive, "critic_optimizer", *critic_optimizer_);
     replay_.save(archive, "replay_");
     archive.write("rng_noise", generator_.get_state());
     archive.write("rng_sampler", sampler_.generator().get_state());
@@ -307,21 +300,11 @@ void AcerAgent::save(torch::serialize::OutputArchive& archive) const {
 }
 
 void AcerAgent::load(torch::serialize::InputArchive& archive) {
-    auto read_sub = [&](const std::string& key, auto& obj) {
-        torch::serialize::InputArchive sub;
-        archive.read(key, sub);
-        obj.load(sub);
-    };
-    // A fresh tensor per read: InputArchive::read re-points a defined tensor's storage.
-    auto read = [&](const char* key) {
-        torch::Tensor t;
-        archive.read(key, t);
-        return t;
-    };
-    read_sub("actor", *actor_);
-    read_sub("critic", *critic_);
-    read_sub("actor_optimizer", *actor_optimizer_);
-    read_sub("critic_optimizer", *critic_optimizer_);
+    auto read = [&](const char* key) { return read_tensor(archive, key); };
+    read_sub(archive, "actor", *actor_);
+    read_sub(archive, "critic", *critic_);
+    read_sub(archive, "actor_optimizer", *actor_optimizer_);
+    read_sub(archive, "critic_optimizer", *critic_optimizer_);
     replay_.load(archive, "replay_");
     generator_.set_state(read("rng_noise"));
     sampler_.generator().set_state(read("rng_sampler"));

@@ -30,6 +30,9 @@ struct AcerOptions {
     TORCH_ARG(int64_t, gradient_steps) = 1;       // appendix: gradient steps
     TORCH_ARG(int64_t, learning_starts) = 1000;   // appendix: learning start
     TORCH_ARG(double, bound_penalty) = 1e-3;      // authors' ACER runs: actor_beta_penalty
+    // Rewards are multiplied by this for learning (not in the paper or the authors' code: default
+    // 1, i.e. off); the critic then learns the scaled V. As ACERAC's reward_scale.
+    TORCH_ARG(double, reward_scale) = 1.0;
     TORCH_ARG(std::vector<int64_t>, hidden) = std::vector<int64_t>{256, 256};  // paper: 256-256
     TORCH_ARG(std::string, activation) = "tanh";                               // authors' MLPs
 
@@ -50,6 +53,7 @@ struct AcerOptions {
         f("learning_starts", learning_starts_, "environment steps before learning starts");
         f("bound_penalty", bound_penalty_,
           "weight of the squared hinge keeping the policy mean in [-1, 1] (paper: 1e-3)");
+        f("reward_scale", reward_scale_, "rewards are multiplied by this for learning (paper: 1)");
         f("hidden", hidden_, "hidden layer sizes of actor and critic (paper: 256,256)");
         f("activation", activation_, "hidden activation: tanh or relu");
     }

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "acerac/core/archive.h"
 #include "acerac/core/seeding.h"
 #include "acerac/core/strings.h"
 
@@ -55,6 +56,9 @@ void PpoOptions::validate() const {
     require_non_negative("vf_coef", vf_coef_);
     require_non_negative("ent_coef", ent_coef_);
     require_non_negative("max_grad_norm", max_grad_norm_);
+    if (!(reward_scale_ > 0 && std::isfinite(reward_scale_))) {
+        bad_flag("reward_scale", format_double(reward_scale_), "must be > 0 and finite");
+    }
     if (!std::isfinite(init_log_std_)) {
         bad_flag("init_log_std", format_double(init_log_std_), "must be finite");
     }
@@ -238,14 +242,16 @@ Metrics PpoAgent::update() {
         torch::Tensor next_values =
             value_->forward(rollout_.field("next_obs").reshape({B, obs_dim_}))
                 .reshape({rows_, num_envs_});
-        advantages = ppo::compute_gae(rollout_.field("reward"), old_values, next_values, terminated,
-                                      ended, options_.gamma(), options_.gae_lambda())
+        advantages = ppo::compute_gae(rollout_.field("reward") * options_.reward_scale(),
+                                      old_values, next_values, terminated, ended, options_.gamma(),
+                                      options_.gae_lambda())
                          .reshape({B});
         old_values = old_values.reshape({B});
         returns = advantages + old_values;
     }
 
-    double policy_loss_sum = 0, value_loss_sum = 0, clip_frac_sum = 0, last_kl = 0;
+    double policy_loss_sum = 0, value_loss_sum = 0, clip_frac_sum = 0, mean_abs_sum = 0,
+           last_kl = 0;
     int64_t minibatches = 0;
     bool stopped = false;
     for (int64_t epoch = 0; epoch < options_.epochs() && !stopped; ++epoch) {
@@ -255,16 +261,10 @@ Metrics PpoAgent::update() {
             const torch::Tensor idx =
                 perm.narrow(0, start, std::min(options_.minibatch_size(), B - start));
             const torch::Tensor mb_obs = obs.index({idx});
-            torch::Tensor log_prob =
-                ppo::gaussian_log_prob(policy_->forward(mb_obs), log_std_, actions.index({idx}));
+            torch::Tensor mean = policy_->forward(mb_obs);
+            torch::Tensor log_prob = ppo::gaussian_log_prob(mean, log_std_, actions.index({idx}));
             torch::Tensor log_ratio = log_prob - old_log_prob.index({idx});
-            // Early stop (the appendix's target KL): once this minibatch's policy has drifted
-            // past the budget, no further step is taken on this rollout.
             last_kl = ppo::approx_kl(log_ratio.detach()).item<double>();
-            if (options_.target_kl() > 0 && last_kl > options_.target_kl()) {
-                stopped = true;
-                break;
-            }
             torch::Tensor adv = advantages.index({idx});
             if (options_.normalize_advantages() && adv.size(0) > 1) {
                 adv = (adv - adv.mean()) / (adv.std() + 1e-8);
@@ -292,8 +292,14 @@ Metrics PpoAgent::update() {
                                  .to(torch::kFloat32)
                                  .mean()
                                  .item<double>();
+            mean_abs_sum += mean.detach().abs().mean().item<double>();
             ++minibatches;
         }
+        // Early stop (the appendix's target KL), checked after each whole epoch as CleanRL does:
+        // once the last minibatch's policy has drifted past the budget, no further epoch runs.
+        // (Stopping at the first minibatch over 0.01 let only ~8 of 320 minibatches run per
+        // rollout at the paper's settings: PPO then scored 60 on Hopper after 100k steps.)
+        stopped = options_.target_kl() > 0 && last_kl > options_.target_kl();
     }
     rollout_ = empty_rollout();
     ++updates_;
@@ -307,6 +313,8 @@ Metrics PpoAgent::update() {
     m.add("clip_fraction", clip_frac_sum / n);
     m.add("minibatches", static_cast<double>(minibatches));
     m.add("std_mean", torch::exp(log_std_).mean().item<double>());
+    // Mean |A(s)| over the minibatches: above 1 the env's clipping hides the policy's drift.
+    m.add("policy_mean_abs", mean_abs_sum / n);
     m.add("explained_variance",
           var_returns > 0 ? 1.0 - (returns - old_values).var().item<double>() / var_returns : 0.0);
     return m;
@@ -317,14 +325,9 @@ Metrics PpoAgent::update() {
 // ---------------------------------------------------------------------------------------------
 
 void PpoAgent::save(torch::serialize::OutputArchive& archive) const {
-    auto write_sub = [&](const std::string& key, const auto& obj) {
-        torch::serialize::OutputArchive sub;
-        obj.save(sub);
-        archive.write(key, sub);
-    };
-    write_sub("policy", *policy_);
-    write_sub("value", *value_);
-    write_sub("optimizer", *optimizer_);
+    write_sub(archive, "policy", *policy_);
+    write_sub(archive, "value", *value_);
+    write_sub(archive, "optimizer", *optimizer_);
     archive.write("log_std", log_std_.detach());
     rollout_.save(archive, "rollout_");
     archive.write("rng", generator_.get_state());
@@ -332,20 +335,10 @@ void PpoAgent::save(torch::serialize::OutputArchive& archive) const {
 }
 
 void PpoAgent::load(torch::serialize::InputArchive& archive) {
-    auto read_sub = [&](const std::string& key, auto& obj) {
-        torch::serialize::InputArchive sub;
-        archive.read(key, sub);
-        obj.load(sub);
-    };
-    // A fresh tensor per read: InputArchive::read re-points a defined tensor's storage.
-    auto read = [&](const char* key) {
-        torch::Tensor t;
-        archive.read(key, t);
-        return t;
-    };
-    read_sub("policy", *policy_);
-    read_sub("value", *value_);
-    read_sub("optimizer", *optimizer_);
+    auto read = [&](const char* key) { return read_tensor(archive, key); };
+    read_sub(archive, "policy", *policy_);
+    read_sub(archive, "value", *value_);
+    read_sub(archive, "optimizer", *optimizer_);
     {
         torch::NoGradGuard no_grad;
         log_std_.copy_(read("log_std"));  // in place: the optimiser holds this tensor

@@ -1,7 +1,9 @@
 // Proximal Policy Optimisation, clip variant (Schulman et al. 2017, arXiv 1707.06347), with
 // generalised advantage estimation (Schulman et al. 2016, arXiv 1506.02438). Defaults are the
 // ACERAC paper's appendix table "PPO hyperparameters"; the value clipping and the losses follow
-// RLlib's PPO, which produced the paper's PPO curves.
+// RLlib's PPO, which produced the paper's PPO curves. One departure: the appendix's target KL
+// 0.01 stops the epoch loop early here (as the issue specifies, and as SB3 and CleanRL do), where
+// RLlib uses it as the target of an adaptive KL penalty (kl_coeff 0.2, x1.5 / x0.5).
 #pragma once
 
 #include <torch/arg.h>
@@ -33,6 +35,9 @@ struct PpoOptions {
     TORCH_ARG(double, init_log_std) = 0.0;         // state-independent log-std at the start
     TORCH_ARG(double, max_grad_norm) = 0.0;        // global gradient-norm clip, 0 = off (RLlib)
     TORCH_ARG(bool, normalize_advantages) = true;  // per minibatch
+    // Rewards are multiplied by this for learning (not in the appendix: default 1, i.e. off); the
+    // value function then learns the scaled V, so vf_clip is in scaled units.
+    TORCH_ARG(double, reward_scale) = 1.0;
     TORCH_ARG(std::vector<int64_t>, hidden) = std::vector<int64_t>{256, 256};  // paper: 256-256
     TORCH_ARG(std::string, activation) = "tanh";  // RLlib's fully connected default
 
@@ -48,13 +53,15 @@ struct PpoOptions {
         f("clip", clip_, "policy ratio clipping coefficient (paper: 0.2)");
         f("vf_clip", vf_clip_, "value prediction clipping around the old value (paper: 10)");
         f("target_kl", target_kl_,
-          "stop the epochs when a minibatch's approximate KL exceeds this (paper: 0.01; 0 = off)");
+          "stop after an epoch whose last minibatch's approximate KL exceeds this (paper: 0.01; 0 "
+          "= off)");
         f("vf_coef", vf_coef_, "weight of the value loss");
         f("ent_coef", ent_coef_, "weight of the entropy bonus");
         f("init_log_std", init_log_std_, "initial state-independent log standard deviation");
         f("max_grad_norm", max_grad_norm_, "clip the global gradient norm to this (0 = off)");
         f("normalize_advantages", normalize_advantages_,
           "standardise advantages in each minibatch");
+        f("reward_scale", reward_scale_, "rewards are multiplied by this for learning (paper: 1)");
         f("hidden", hidden_, "hidden layer sizes of policy and value networks (paper: 256,256)");
         f("activation", activation_, "hidden activation: tanh or relu");
     }

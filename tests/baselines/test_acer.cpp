@@ -35,10 +35,15 @@ acer::Trajectories windows(const ReplayStorage& s, std::vector<int64_t> starts, 
 // (experiments/configs/acerac/Pendulum.ini), so the two are compared on equal terms. 200-step
 // episodes with rewards down to -16 per step need far larger step-sizes than the paper's 1e-5 for
 // 3M-step Bullet runs, and 64-unit layers suffice for a 3-d observation (and keep the 256 x 11
-// states per minibatch inside the CI budget). Everything else is the appendix's.
+// states per minibatch inside the CI budget). Reward scale 0.1 and bound penalty 0.1 as ACERAC's,
+// both needed (CLI runs, seed 0, 20k steps): -137 with both; -1200 with the scale alone (the
+// means left [-1, 1], mean |A| 3 to 4.5, and the first-step weights fell to ~0.1); -770 with the
+// penalty alone (the critic lagged far behind, V still falling at -360 after 9k steps); this test
+// went from -1230 to -1406 with neither.
+// Everything else is the appendix's.
 AcerOptions pendulum_options() {
     AcerOptions o;
-    o.actor_lr(3e-4).critic_lr(1e-3).hidden({64, 64});
+    o.actor_lr(3e-4).critic_lr(1e-3).hidden({64, 64}).reward_scale(0.1).bound_penalty(0.1);
     return o;
 }
 
@@ -127,6 +132,8 @@ TEST_CASE("ACER options reject bad values naming the flag", "[acer]") {
     CHECK_THROWS_WITH(AcerOptions().action_std(-0.3).validate(),
                       Contains("--action-std") && Contains("-0.3"));
     CHECK_THROWS_WITH(AcerOptions().actor_lr(0).validate(), Contains("--actor-lr"));
+    CHECK_THROWS_WITH(AcerOptions().reward_scale(0).validate(), Contains("--reward-scale"));
+    CHECK_THROWS_WITH(AcerOptions().bound_penalty(-1).validate(), Contains("--bound-penalty"));
     CHECK_NOTHROW(AcerOptions().validate());
 }
 
@@ -142,9 +149,7 @@ TEST_CASE("ACER with one seed gives identical first 1000 steps", "[acer][determi
     acerac::testing::check_determinism<AcerAgent>(o, 1000);
 }
 
-// Hidden until it passes (the check itself is unchanged): with these settings ACER went from
-// -1230 to -1406 in 20k steps; not tuned yet.
-TEST_CASE("ACER learns Pendulum", "[acer][learning][.]") {
+TEST_CASE("ACER learns Pendulum", "[acer][learning]") {
     auto r = acerac::testing::learn_pendulum<AcerAgent>(pendulum_options(), 20000, 1, 0);
     WARN("ACER Pendulum: " << r.initial_return << " -> " << r.final_return << " after " << r.steps
                            << " steps");

@@ -14,12 +14,24 @@ using acerac::baselines::PpoOptions;
 
 namespace {
 
-// Pendulum settings (not the paper's MuJoCo/Bullet ones), documented per value: short discount
-// and larger steps as in rl-baselines3-zoo's tuned Pendulum-v1 PPO (gamma 0.9, lr 1e-3, 4 envs,
-// 1024 steps each); the paper's clip, epochs, minibatch, GAE lambda and value clip are kept.
+// Pendulum settings (not the paper's MuJoCo/Bullet ones), documented per value (the same as
+// experiments/configs/ppo/Pendulum.ini):
+// - short discount and larger steps as in rl-baselines3-zoo's tuned Pendulum-v1 PPO (gamma 0.9,
+//   lr 1e-3, 4 envs, 1024 steps each) and its 64-64 networks (a 3-d observation);
+// - target KL 0.1: with the appendix's 0.01 (then checked after every minibatch) at lr 1e-3 only
+//   3-13 of 640 minibatches ran per rollout and PPO was still at -750 after 100k steps; with the
+//   stop off (as the zoo) it learnt as fast, but once the std had shrunk to ~0.15 single rollouts
+//   blew up (KL 0.5 to 7.8) and the policy collapsed (to -800 and -1270 in two 300k-step runs).
+//   0.1 only fires late, on such rollouts (4 seeds stable over 300k steps);
+// - reward scale 0.1: with gamma 0.9 the raw values reach -160, and the appendix's value clip 10
+//   (in reward units) held the value function back (about -230 instead of -150 at 40k steps).
+// The paper's clip, epochs, minibatch, GAE lambda and value clip are kept. No bound penalty is
+// needed: with these settings the mean |A(s)| stayed below 1 (at most 0.89 in 4 x 300k steps).
+// 100k steps, seed 0: -209; seeds 1-3: -156 to -163 (the KL checked after each epoch; with the
+// earlier check after each minibatch, six other seeds gave -170 to -224).
 PpoOptions pendulum_options() {
     PpoOptions o;
-    o.gamma(0.9).lr(1e-3).horizon(4096);
+    o.gamma(0.9).lr(1e-3).horizon(4096).hidden({64, 64}).target_kl(0.1).reward_scale(0.1);
     return o;
 }
 
@@ -125,7 +137,7 @@ TEST_CASE("PPO clipped objective and value loss match hand computations", "[ppo]
     CHECK(kl.item<double>() == Approx((1.0 - std::log(2.0)) / 2));
 }
 
-TEST_CASE("PPO stops the epochs once the KL target is exceeded", "[ppo]") {
+TEST_CASE("PPO stops after the epoch in which the KL target is exceeded", "[ppo]") {
     // 256-step rollouts in minibatches of 32 over 10 epochs: 80 minibatches without a stop.
     auto run = [](double lr, double target_kl) {
         PpoOptions o;
@@ -145,9 +157,10 @@ TEST_CASE("PPO stops the epochs once the KL target is exceeded", "[ppo]") {
     CHECK(all == 80);
     CHECK(kl_off > 0.01);  // with this step-size the policy does leave the KL budget
     auto [stopped, kl_stop] = run(3e-2, 0.01);
-    CHECK(stopped >= 1);
+    CHECK(stopped >= 8);                  // at least one whole epoch runs
+    CHECK(std::fmod(stopped, 8.0) == 0);  // the check comes after each epoch of 8 minibatches
     CHECK(stopped < 80);
-    CHECK(kl_stop > 0.01);  // the minibatch that triggered the stop
+    CHECK(kl_stop > 0.01);  // the epoch's last minibatch triggered the stop
 }
 
 TEST_CASE("PPO options reject bad values naming the flag", "[ppo]") {
@@ -157,6 +170,7 @@ TEST_CASE("PPO options reject bad values naming the flag", "[ppo]") {
     CHECK_THROWS_WITH(PpoOptions().minibatch_size(4096).validate(),
                       Contains("--minibatch-size") && Contains("4096"));
     CHECK_THROWS_WITH(PpoOptions().target_kl(-1).validate(), Contains("--target-kl"));
+    CHECK_THROWS_WITH(PpoOptions().reward_scale(0).validate(), Contains("--reward-scale"));
     CHECK_THROWS_WITH(PpoAgent(acerac::testing::pendulum_context(3, 0), PpoOptions()),
                       Contains("--horizon") && Contains("--num-envs"));
     CHECK_NOTHROW(PpoOptions().validate());
@@ -175,12 +189,8 @@ TEST_CASE("PPO with one seed gives identical first 1000 steps", "[ppo][determini
     acerac::testing::check_determinism<PpoAgent>(o, 1000);
 }
 
-// Hidden until it passes (the check itself is unchanged): with these settings PPO stays near
-// -1450; with the KL stop off it reached -239 at 50k steps, then the unbounded Gaussian mean
-// drifted past the action bounds (|mean| ~ 8 at 300k steps, where the env's clipping hides it
-// from the return) and the deterministic policy degraded to -776.
-TEST_CASE("PPO learns Pendulum", "[ppo][learning][.]") {
-    auto r = acerac::testing::learn_pendulum<PpoAgent>(pendulum_options(), 300'000, 4, 0);
+TEST_CASE("PPO learns Pendulum", "[ppo][learning]") {
+    auto r = acerac::testing::learn_pendulum<PpoAgent>(pendulum_options(), 100'000, 4, 0);
     WARN("PPO Pendulum: " << r.initial_return << " -> " << r.final_return << " after " << r.steps
                           << " steps");
     CHECK(r.initial_return < -900);

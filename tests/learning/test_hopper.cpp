@@ -28,9 +28,11 @@ TEST_CASE("ACERAC learns Hopper in 100k steps (paper: 1880 at 0.25M)", "[.slow][
     hopper_100k("acerac", 1200);
 }
 
-TEST_CASE("SAC learns Hopper in 100k steps", "[.slow][hopper][sac]") { hopper_100k("sac", 500); }
+// SAC stood (about 900) from 60k steps and scored 620 at 100k here.
+TEST_CASE("SAC learns Hopper in 100k steps", "[.slow][hopper][sac]") { hopper_100k("sac", 400); }
 
-TEST_CASE("PPO learns Hopper in 100k steps", "[.slow][hopper][ppo]") { hopper_100k("ppo", 200); }
+// 865 here; 60 when the KL stop still fired at the first minibatch over the target.
+TEST_CASE("PPO learns Hopper in 100k steps", "[.slow][hopper][ppo]") { hopper_100k("ppo", 500); }
 
 TEST_CASE("ACER learns Hopper in 100k steps (paper: 1297 at 0.25M)", "[.slow][hopper][acer]") {
     hopper_100k("acer", 500);
