@@ -47,12 +47,14 @@ fi
 for algo in sac acerac ppo acer; do
     if "$bin" train --algo $algo --env Pendulum --help > /dev/null 2>&1; then
         extra=()
+        steps=2000
         case $algo in
             sac | acer) extra=(--learning-starts 300 --memory-size 5000) ;;
             acerac) extra=(--learning-starts 300 --memory 5000) ;;
-            ppo) extra=(--horizon 256) ;;
+            # PPO runs ~8000 steps/s: long enough that the kill lands before the end.
+            ppo) extra=(--horizon 256); steps=20000 ;;
         esac
-        check_kill_resume "$algo-pendulum" 2000 --algo $algo --env Pendulum "${extra[@]}"
+        check_kill_resume "$algo-pendulum" $steps --algo $algo --env Pendulum "${extra[@]}"
     fi
 done
 
