@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "acerac/core/archive.h"
+#include "acerac/core/option_checks.h"
 #include "acerac/core/seeding.h"
 #include "acerac/core/strings.h"
 
@@ -19,25 +20,11 @@ namespace acerac::baselines {
 // Options
 // ---------------------------------------------------------------------------------------------
 
-namespace {
-
-[[noreturn]] void bad_flag(const char* name, const std::string& value, const std::string& rule) {
-    throw std::invalid_argument("--" + kebab(name) + " " + rule + " (got " + value + ")");
-}
-void require_positive(const char* name, double v) {
-    if (!(v > 0)) bad_flag(name, format_double(v), "must be > 0");
-}
-void require_non_negative(const char* name, double v) {
-    if (!(v >= 0)) bad_flag(name, format_double(v), "must be >= 0");
-}
-void require_unit(const char* name, double v) {
-    if (!(v >= 0 && v <= 1)) bad_flag(name, format_double(v), "must be in [0, 1]");
-}
-void require_at_least(const char* name, int64_t v, int64_t min) {
-    if (v < min) bad_flag(name, std::to_string(v), "must be >= " + std::to_string(min));
-}
-
-}  // namespace
+using option_checks::bad_flag;
+using option_checks::require_at_least;
+using option_checks::require_non_negative;
+using option_checks::require_positive;
+using option_checks::require_unit;
 
 void PpoOptions::validate() const {
     require_unit("gamma", gamma_);

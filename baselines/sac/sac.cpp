@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "acerac/core/archive.h"
+#include "acerac/core/option_checks.h"
 #include "acerac/core/seeding.h"
 #include "acerac/core/strings.h"
 
@@ -19,19 +20,9 @@ namespace acerac::baselines {
 // Options
 // ---------------------------------------------------------------------------------------------
 
-namespace {
-
-[[noreturn]] void bad_flag(const char* name, const std::string& value, const char* rule) {
-    throw std::invalid_argument("--" + kebab(name) + " " + rule + " (got " + value + ")");
-}
-void require_positive(const char* name, double v) {
-    if (!(v > 0)) bad_flag(name, format_double(v), "must be > 0");
-}
-void require_at_least(const char* name, int64_t v, int64_t min) {
-    if (v < min) bad_flag(name, std::to_string(v), ("must be >= " + std::to_string(min)).c_str());
-}
-
-}  // namespace
+using option_checks::bad_flag;
+using option_checks::require_at_least;
+using option_checks::require_positive;
 
 void SacOptions::validate() const {
     if (!(gamma_ >= 0 && gamma_ <= 1))
