@@ -34,6 +34,7 @@ TEST_CASE("SAC learns Hopper in 100k steps", "[.slow][hopper][sac]") { hopper_10
 // 865 here; 60 when the KL stop still fired at the first minibatch over the target.
 TEST_CASE("PPO learns Hopper in 100k steps", "[.slow][hopper][ppo]") { hopper_100k("ppo", 500); }
 
+// ACER stood (850-890) from 30k steps and scored 762 at 100k here.
 TEST_CASE("ACER learns Hopper in 100k steps (paper: 1297 at 0.25M)", "[.slow][hopper][acer]") {
     hopper_100k("acer", 500);
 }
