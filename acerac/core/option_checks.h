@@ -2,6 +2,7 @@
 // one-line message names the flag (--kebab-case), the rule and the value given.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -16,6 +17,9 @@ namespace acerac::option_checks {
 }
 inline void require_positive(const char* name, double v) {
     if (!(v > 0)) bad_flag(name, format_double(v), "must be > 0");
+}
+inline void require_positive_finite(const char* name, double v) {
+    if (!(v > 0 && std::isfinite(v))) bad_flag(name, format_double(v), "must be > 0 and finite");
 }
 inline void require_non_negative(const char* name, double v) {
     if (!(v >= 0)) bad_flag(name, format_double(v), "must be >= 0");

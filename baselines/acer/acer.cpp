@@ -23,6 +23,7 @@ namespace acerac::baselines {
 using option_checks::bad_flag;
 using option_checks::require_at_least;
 using option_checks::require_positive;
+using option_checks::require_positive_finite;
 
 void AcerOptions::validate() const {
     if (!(gamma_ >= 0 && gamma_ <= 1))
@@ -41,9 +42,7 @@ void AcerOptions::validate() const {
     if (!(bound_penalty_ >= 0)) {
         bad_flag("bound_penalty", format_double(bound_penalty_), "must be >= 0");
     }
-    if (!(reward_scale_ > 0 && std::isfinite(reward_scale_))) {
-        bad_flag("reward_scale", format_double(reward_scale_), "must be > 0 and finite");
-    }
+    require_positive_finite("reward_scale", reward_scale_);
     if (hidden_.empty()) bad_flag("hidden", "empty", "needs at least one layer");
     for (int64_t h : hidden_) require_at_least("hidden", h, 1);
     if (activation_ != "relu" && activation_ != "tanh") {

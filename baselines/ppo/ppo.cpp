@@ -24,6 +24,7 @@ using option_checks::bad_flag;
 using option_checks::require_at_least;
 using option_checks::require_non_negative;
 using option_checks::require_positive;
+using option_checks::require_positive_finite;
 using option_checks::require_unit;
 
 void PpoOptions::validate() const {
@@ -43,9 +44,7 @@ void PpoOptions::validate() const {
     require_non_negative("vf_coef", vf_coef_);
     require_non_negative("ent_coef", ent_coef_);
     require_non_negative("max_grad_norm", max_grad_norm_);
-    if (!(reward_scale_ > 0 && std::isfinite(reward_scale_))) {
-        bad_flag("reward_scale", format_double(reward_scale_), "must be > 0 and finite");
-    }
+    require_positive_finite("reward_scale", reward_scale_);
     if (!std::isfinite(init_log_std_)) {
         bad_flag("init_log_std", format_double(init_log_std_), "must be finite");
     }

@@ -76,7 +76,6 @@ struct Unit {
 };
 
 struct AgentPlan {
-    std::string algo;
     Unit unit;
     // GEMMs of one update; PPO's depend on how many minibatches ran (its KL stop).
     std::vector<Gemm> (*gemms)(double minibatches);
@@ -276,11 +275,10 @@ int main(int argc, char** argv) {
     if (default_blas < 0) std::printf("warning: LibTorch is not running on OpenBLAS\n");
 
     const std::map<std::string, AgentPlan> plans = {
-        {"acerac", {"acerac", {{{kObs, kAct}, {kObs, 1}}, 256, "tanh"}, acerac_gemms}},
-        {"sac",
-         {"sac", {{{kObs, 2 * kAct}, {kObs + kAct, 1}, {kObs + kAct, 1}}, 256, "relu"}, sac_gemms}},
-        {"ppo", {"ppo", {{{kObs, kAct}, {kObs, 1}}, 64, "tanh"}, ppo_gemms}},
-        {"acer", {"acer", {{{kObs, kAct}, {kObs, 1}}, 256, "tanh"}, acer_gemms}},
+        {"acerac", {{{{kObs, kAct}, {kObs, 1}}, 256, "tanh"}, acerac_gemms}},
+        {"sac", {{{{kObs, 2 * kAct}, {kObs + kAct, 1}, {kObs + kAct, 1}}, 256, "relu"}, sac_gemms}},
+        {"ppo", {{{{kObs, kAct}, {kObs, 1}}, 64, "tanh"}, ppo_gemms}},
+        {"acer", {{{{kObs, kAct}, {kObs, 1}}, 256, "tanh"}, acer_gemms}},
     };
     std::printf(
         "update_bench: paper settings, Ant dims (obs %lld, act %lld), 256-256 MLPs; LibTorch 1 "
