@@ -60,7 +60,8 @@ add_test(NAME smoke_bullet COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_smo
          $<TARGET_FILE:acerac>)
 # Python/shell tools: scripts/plot --published, scripts/report in a headless browser.
 add_test(NAME plot_published COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_plot_published.py)
-add_test(NAME report_browser COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_report.py)
+add_test(NAME report_browser COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_report.py
+         $<TARGET_FILE:acerac>)
 add_test(NAME compare_noise COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_compare_noise.py)
 # Installed like a library: cmake --install, an out-of-tree algorithm via find_package(acerac).
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh

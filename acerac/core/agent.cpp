@@ -16,7 +16,8 @@ void AgentRegistry::add(AgentEntry entry) {
 const AgentEntry& AgentRegistry::get(const std::string& name) const {
     for (const auto& e : entries_)
         if (e.name == name) return e;
-    throw UnknownName("unknown algorithm '" + name + "' (choices: " + join(names(), ", ") + ")");
+    throw UnknownName("unknown algorithm '" + name + "' (choices: " + join(names(), ", ") +
+                      "; an out-of-tree one loads with --plugin PATH)");
 }
 
 bool AgentRegistry::contains(const std::string& name) const {

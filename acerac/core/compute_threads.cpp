@@ -23,9 +23,12 @@ GetThreads openblas_get() {
 
 }  // namespace
 
-void configure_compute_threads(int update_threads) {
+void configure_compute_threads(int /*update_threads*/) {
     at::set_num_threads(1);
-    if (update_threads > 1 && std::getenv("OPENBLAS_NUM_THREADS") == nullptr) {
+    // Always one BLAS thread: with update_threads 1 (a run per core, as scripts/sweep runs them)
+    // OpenBLAS's default pool kept a second thread spinning in sched_yield and two such runs on
+    // 2 cores got 40 and 49 steps/s instead of 77 and 84 (docs/performance.md#threads).
+    if (std::getenv("OPENBLAS_NUM_THREADS") == nullptr) {
         if (SetThreads set = openblas_set()) set(1);
     }
 }

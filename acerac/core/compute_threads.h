@@ -6,8 +6,9 @@
 
 namespace acerac {
 
-// One LibTorch intra-op thread; OpenBLAS at one thread when the agent runs `update_threads` > 1
-// streams of its own, else left at OpenBLAS's default. OPENBLAS_NUM_THREADS, when set, wins.
+// One LibTorch intra-op thread and one OpenBLAS thread, whatever `update_threads` is: a run uses
+// exactly the `update_threads` cores its agent's own threads take. OPENBLAS_NUM_THREADS, when
+// set, wins.
 void configure_compute_threads(int update_threads);
 
 // OpenBLAS's thread count, or -1 when LibTorch does not run on OpenBLAS.

@@ -18,7 +18,7 @@ const EnvEntry& EnvRegistry::get(const std::string& name_or_alias) const {
     auto it = index_.find(name_or_alias);
     if (it == index_.end()) {
         throw UnknownName("unknown env '" + name_or_alias + "' (choices: " + join(names(), ", ") +
-                          ")");
+                          "; an out-of-tree one loads with --plugin PATH)");
     }
     return entries_[it->second];
 }

@@ -71,6 +71,7 @@ class TrainingRun {
         StopSignals stop;
         Agent& agent = *s_.agent;
         const int n_envs = train_env_->num_envs();
+        int64_t saved_at = -1;
         while (c.step < o_.steps()) {
             torch::Tensor actions =
                 agent.act(train_env_->obs(), train_env_->episode_start(), ActMode::kExplore);
@@ -92,6 +93,7 @@ class TrainingRun {
             if (o_.checkpoint_every() > 0 && c.step >= c.next_checkpoint) {
                 c.next_checkpoint += o_.checkpoint_every();
                 checkpoint_.save(parts_);
+                saved_at = c.step;
             }
             if (stop.received() != 0) {
                 checkpoint_.save(parts_);
@@ -103,6 +105,10 @@ class TrainingRun {
                 break;
             }
         }
+        // The finished run's last state, so `evaluate` sees the final policy even when the run is
+        // shorter than --checkpoint-every.
+        if (!out_.interrupted && o_.checkpoint_every() > 0 && saved_at != c.step)
+            checkpoint_.save(parts_);
         line.clear();
         out_.steps = c.step;
         out_.wall_time_s = clock_.seconds();

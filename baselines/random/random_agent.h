@@ -24,7 +24,8 @@ class RandomAgent : public Agent {
 
   private:
     int act_dim_;
-    torch::Generator generator_;
+    uint64_t evaluation_seed_;    // keys the deterministic action, a function of the observation
+    torch::Generator generator_;  // exploration stream
 };
 
 }  // namespace acerac::random

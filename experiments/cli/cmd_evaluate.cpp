@@ -41,7 +41,8 @@ void run_evaluate(const EvaluateArgs& args) {
     }
     if (!fs::exists(checkpoint)) {
         throw std::invalid_argument("--run-dir: '" + args.run_dir + "' has no " + kCheckpointFile +
-                                    " (run with --checkpoint-every > 0)");
+                                    " (the run wrote none: --checkpoint-every 0, or it was "
+                                    "stopped before its first checkpoint)");
     }
     // The run's options, read through the same parser as `train --config`.
     CLI::App holder;

@@ -36,8 +36,9 @@ namespace acerac::cli {
 namespace {
 
 struct TrainArgs {
-    std::string resume;          // --resume DIR
-    std::string config;          // --config, if given
+    std::string resume;      // --resume DIR
+    std::string config;      // --config, if given
+    std::string config_set;  // --config-set: configs/<set>/<Env>.ini instead of configs/<Env>.ini
     std::string default_config;  // the per-algo, per-env file, if it exists
     std::string algo;
     std::string env;
@@ -97,6 +98,11 @@ std::function<void(Agent&, int64_t, uint64_t)> filming(const TrainArgs& args,
 
 void run_train(TrainArgs& args, CLI::App* cmd) {
     if (!args.resume.empty()) {
+        if (!args.config.empty())
+            throw std::invalid_argument("--resume and --config exclude each other");
+        // The run's config.ini already holds every value the set gave it.
+        if (!args.config_set.empty())
+            throw std::invalid_argument("--resume and --config-set exclude each other");
         if (!fs::exists(args.resume + "/config.ini")) {
             throw std::invalid_argument("--resume: '" + args.resume +
                                         "' is not a run folder (no config.ini)");
@@ -105,8 +111,6 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
             std::fprintf(stderr, "%s: run already complete\n", args.resume.c_str());
             return;
         }
-        if (!args.config.empty())
-            throw std::invalid_argument("--resume and --config exclude each other");
         args.config = args.resume + "/config.ini";
     }
     // One process per run folder (a lock held for the run's life), checked before any work.
@@ -207,7 +211,9 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
         if (used()) refuse_used();
         std::string config =
             "# acerac train: the resolved configuration of this run.\n"
-            "# Repeat it with: acerac train --config config.ini --run-dir DIR\n";
+            "# Repeat it with: acerac train --config config.ini --run-dir DIR\n"
+            "# Per-env defaults read: " +
+            (args.default_config.empty() ? std::string("none") : args.default_config) + "\n";
         ConfigWriter writer(config);
         std::string algo = args.algo, env = env_entry.name;
         writer.field(FieldInfo{"algo", "algorithm", TimeMeaning::kNone, {}}, algo);
@@ -272,22 +278,55 @@ std::map<std::string, std::string> renamed_options(TrainOptions& options, AgentF
     return collector.renames;
 }
 
-std::string default_config_path(const std::string& algo, const std::string& env) {
+namespace {
+
+// Where an algorithm's per-env defaults live: $ACERAC_CONFIG_DIR/<algo> replaces the algorithm's
+// own configs/ folder, which an installed program reads from <prefix>/share/acerac/configs/<algo>
+// (plugins: their source folder).
+std::string config_dir(const std::string& algo) {
+    const char* override_dir = std::getenv("ACERAC_CONFIG_DIR");
+    const std::string source_dir = agent_registry().get(algo).config_dir;
+    return override_dir ? std::string(override_dir) + "/" + algo
+                        : shipped_data_dir("configs/" + algo, source_dir);
+}
+
+// The config sets of an algorithm that have a file for this env, for the error message.
+std::vector<std::string> config_sets(const std::string& dir, const std::string& file) {
+    std::vector<std::string> sets;
+    std::error_code error;
+    for (const auto& entry : fs::directory_iterator(dir, error)) {
+        if (entry.is_directory() && fs::exists(entry.path() / file))
+            sets.push_back(entry.path().filename().string());
+    }
+    std::sort(sets.begin(), sets.end());
+    return sets;
+}
+
+}  // namespace
+
+std::string default_config_path(const std::string& algo, const std::string& env,
+                                const std::string& config_set) {
     if (algo.empty() || env.empty() || !env_registry().contains(env)) return "";
     if (!agent_registry().contains(algo)) return "";
     const std::string file = env_registry().get(env).name + ".ini";
-    // $ACERAC_CONFIG_DIR/<algo>/<Env>.ini replaces the algorithm's own configs/ folder, which an
-    // installed program reads from <prefix>/share/acerac/configs/<algo> (plugins: their source).
-    const char* override_dir = std::getenv("ACERAC_CONFIG_DIR");
-    const std::string source_dir = agent_registry().get(algo).config_dir;
-    const std::string dir = override_dir ? std::string(override_dir) + "/" + algo
-                                         : shipped_data_dir("configs/" + algo, source_dir);
-    const std::string path = dir + "/" + file;
-    return fs::exists(path) ? path : "";
+    const std::string dir = config_dir(algo);
+    if (config_set.empty()) {
+        const std::string path = dir + "/" + file;
+        return fs::exists(path) ? path : "";
+    }
+    // A named set must exist for this env: falling back to the defaults would run other settings
+    // than the ones asked for.
+    const std::string path = dir + "/" + config_set + "/" + file;
+    if (fs::exists(path)) return path;
+    const auto sets = config_sets(dir, file);
+    throw std::invalid_argument("--config-set '" + config_set + "': " + algo + " has no " +
+                                config_set + "/" + file + " (sets for " +
+                                env_registry().get(env).name + ": " +
+                                (sets.empty() ? "none" : join(sets, ", ")) + ")");
 }
 
 void add_train_command(CLI::App& app, const std::string& algo_from_argv,
-                       const std::string& env_from_argv) {
+                       const std::string& env_from_argv, const std::string& config_set_from_argv) {
     auto args = std::make_shared<TrainArgs>();
     auto* cmd = app.add_subcommand(
         "train",
@@ -308,10 +347,14 @@ void add_train_command(CLI::App& app, const std::string& algo_from_argv,
                     "INI/TOML file of options (default: the algorithm's configs/<Env>.ini if "
                     "present; a run's config.ini reproduces that run)")
         ->configurable(false);
+    cmd->add_option("--config-set", args->config_set,
+                    "read the algorithm's per-env defaults from configs/<SET>/<Env>.ini instead "
+                    "of configs/<Env>.ini (a named variant's settings, e.g. rllib; see docs/)")
+        ->configurable(false);
     cmd->add_flag("--dry-run", args->dry_run,
                   "check the options, env and algorithm, then exit without writing anything")
         ->configurable(false);
-    args->default_config = default_config_path(algo_from_argv, env_from_argv);
+    args->default_config = default_config_path(algo_from_argv, env_from_argv, config_set_from_argv);
     CliBinder train_binder(cmd, "Training loop");
     visit_options(args->options, train_binder);
     if (!algo_from_argv.empty() && agent_registry().contains(algo_from_argv)) {

@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
         acerac::cli::add_replay_command(app);
         acerac::cli::add_evaluate_command(app);
         const auto [algo, env] = algo_and_env(argc, argv);
-        acerac::cli::add_train_command(app, algo, env);
+        acerac::cli::add_train_command(app, algo, env,
+                                       acerac::cli::scan_flag(argc, argv, "--config-set"));
         // Deprecated option names on the command line become the current ones.
         std::unique_ptr<acerac::AgentFactory> factory;
         if (acerac::agent_registry().contains(algo))

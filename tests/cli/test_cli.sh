@@ -142,7 +142,30 @@ fi
     && grep -q "checkpoint at step 400" "$tmp/ev.err" && pass "evaluate: 3 episodes of the step-400 checkpoint" \
     || fail "evaluate output: $(cat "$tmp/ev.csv" "$tmp/ev.err")"
 expect_error "evaluate: not a run" "not a run folder" evaluate --run-dir "$tmp/nowhere"
-expect_error "evaluate: no checkpoint" "checkpoint.pt" evaluate --run-dir "$tmp/run2"
+# A run shorter than --checkpoint-every still ends with a checkpoint of its final state.
+"$bin" evaluate --run-dir "$tmp/run2" --episodes 1 > /dev/null 2> "$tmp/ev2.err" \
+    && grep -q "checkpoint at step 600" "$tmp/ev2.err" \
+    && pass "a 600-step run (--checkpoint-every 30000) leaves its final checkpoint" \
+    || fail "no final checkpoint: $(cat "$tmp/ev2.err")"
+"$bin" train --algo random --env Pendulum --steps 200 --eval-every 200 --checkpoint-every 0 \
+    --run-dir "$tmp/nockpt" > /dev/null 2>&1
+expect_error "evaluate: no checkpoint" "checkpoint.pt" evaluate --run-dir "$tmp/nockpt"
+
+# --- config sets: configs/<set>/<Env>.ini replaces configs/<Env>.ini, and an unknown set says
+# which exist
+mkdir -p "$tmp/cfgs/random/short" "$tmp/cfgs/random/other"
+printf 'eval_episodes = 1\nsteps = 200\neval_every = 100\n' > "$tmp/cfgs/random/short/Pendulum.ini"
+printf 'eval_episodes = 3\n' > "$tmp/cfgs/random/other/Pendulum.ini"
+ACERAC_CONFIG_DIR="$tmp/cfgs" "$bin" train --algo random --env Pendulum --config-set short \
+    --run-dir "$tmp/setrun" > /dev/null 2>&1 || fail "train --config-set exits non-zero"
+grep -q "^eval-episodes = 1" "$tmp/setrun/config.ini" && grep -q "short/Pendulum.ini" "$tmp/setrun/config.ini" \
+    && [ "$(cut -d, -f1 "$tmp/setrun/results.csv" | tail -n +2 | tr '\n' ' ')" = "0 100 200 " ] \
+    && pass "--config-set short: its values run and config.ini names the file" \
+    || fail "--config-set: $(cat "$tmp/setrun/config.ini")"
+export ACERAC_CONFIG_DIR="$tmp/cfgs"
+expect_error "unknown config set names the sets" "other, short" train --algo random --env Pendulum --config-set nope --run-dir "$tmp/e8"
+expect_error "--config-set with --resume" "exclude each other" train --resume "$tmp/setrun" --config-set short
+unset ACERAC_CONFIG_DIR
 
 for d in e1 e2 e3 e4 e5 e6 e7 e8 e9; do [ -e "$tmp/$d" ] && fail "error run left folder $d"; done
 pass "no run folder left by failed runs"

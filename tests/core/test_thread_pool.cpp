@@ -1,10 +1,12 @@
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <cstdlib>
 #include <stdexcept>
 #include <thread>
 #include <vector>
 
+#include "acerac/core/compute_threads.h"
 #include "acerac/core/thread_pool.h"
 
 TEST_CASE("ThreadPool calls every index exactly once and propagates exceptions", "[core]") {
@@ -45,5 +47,17 @@ TEST_CASE("ThreadPool hands off back-to-back jobs (spinning) and after idle gaps
             hits[i]++;
         });
         for (int i = 0; i < threads; ++i) CHECK(hits[i] == 5021);
+    }
+}
+
+TEST_CASE("configure_compute_threads leaves one OpenBLAS thread for any update_threads", "[core]") {
+    if (acerac::blas_threads() < 0 || std::getenv("OPENBLAS_NUM_THREADS") != nullptr) {
+        WARN("not on OpenBLAS or OPENBLAS_NUM_THREADS set: nothing to check");
+        return;
+    }
+    for (int update_threads : {1, 2}) {
+        acerac::set_blas_threads(2);
+        acerac::configure_compute_threads(update_threads);
+        REQUIRE(acerac::blas_threads() == 1);
     }
 }

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """scripts/report in a real browser (headless Chromium over the DevTools protocol): the report of
-a fake sweep with test videos loads with no console error, shows its plots, every video has the
+a fake sweep with test videos (and, given the acerac program, of a real run filmed by `train
+--record-every`) loads with no console error, shows its plots, every video has the
 duration ffprobe measures, a screenshot is not blank, and the HTML needs nothing outside itself
 (embedded) or outside its folder (--videos copy). A broken page must fail the same checks, so
 they can fail. Chromium and ffmpeg are required (scripts/setup installs them); missing ones fail
@@ -163,6 +164,23 @@ text = open(f"{tmp}/run.html").read() if res.returncode == 0 else ""
 check([t for t, _ in refs_of(f"{tmp}/run.html")].count("video") == 1 if text else False,
       f"report of one run folder has its one video {res.stderr.strip()}")
 check("<td>Hopper</td><td>sac</td>" in text, "one run folder: env and algo from config.ini")
+
+# --- a real run: `acerac train --record-every` films its evaluations, the report plays them
+if len(sys.argv) > 1:
+    real = os.path.join(tmp, "real")
+    res = subprocess.run([sys.argv[1], "train", "--algo", "random", "--env", "Hopper", "--steps",
+                          "2000", "--eval-every", "1000", "--eval-episodes", "1",
+                          "--record-every", "1000", "--run-dir", real],
+                         capture_output=True, text=True)
+    filmed = sorted(os.listdir(os.path.join(real, "videos"))) if res.returncode == 0 else []
+    check(filmed == ["step0.mp4", "step1000.mp4", "step2000.mp4"],
+          f"train --record-every 1000 filmed steps 0, 1000, 2000: {filmed} {res.stderr[-300:]}")
+    if filmed:
+        res = subprocess.run([REPORT, real], capture_output=True, text=True)
+        check(res.returncode == 0, f"report of the filmed run {res.stderr.strip()}")
+        expect_good_page(os.path.join(real, "report.html"),
+                         [(probe_duration(os.path.join(real, "videos", v)), 480, 360)
+                          for v in filmed], "report of a filmed training run")
 
 # --- the checks can fail: a broken page and a blank page
 broken = os.path.join(tmp, "broken.html")
