@@ -58,41 +58,42 @@ bool hit_side(V3 o, V3 d, double r, double& t, bool& parallel) {
     return true;
 }
 
-bool hit_capsule(V3 o, V3 d, double r, double h, double t_min, double& t, V3& n) {
+// The part shared by capsules and cylinders of half-height h along z: a hit on the side within
+// |z| <= h (true, t and n set), or else the end the ray enters through (`cap`, +-h; false).
+// `missed`: the ray misses the infinite side, or its side hit lies behind t_min.
+bool hit_side_within(V3 o, V3 d, double r, double h, double t_min, double& t, V3& n, double& cap,
+                     bool& missed) {
     bool parallel = false;
-    if (!hit_side(o, d, r, t, parallel)) return false;
-    double cap;  // the end sphere the ray enters through when it misses the side
-    if (!parallel) {
-        const double z = o.z + t * d.z;
-        if (std::fabs(z) <= h) {
-            if (t < t_min) return false;
-            n = {(o.x + t * d.x) / r, (o.y + t * d.y) / r, 0};
-            return true;
-        }
-        cap = z > 0 ? h : -h;
-    } else {
+    missed = !hit_side(o, d, r, t, parallel);
+    if (missed) return false;
+    if (parallel) {
         cap = d.z < 0 ? h : -h;
+        return false;
     }
-    if (!hit_sphere({o.x, o.y, o.z - cap}, d, r, t_min, t, n)) return false;
-    return true;
+    const double z = o.z + t * d.z;
+    if (std::fabs(z) <= h) {
+        missed = t < t_min;
+        if (missed) return false;
+        n = {(o.x + t * d.x) / r, (o.y + t * d.y) / r, 0};
+        return true;
+    }
+    cap = z > 0 ? h : -h;
+    return false;
+}
+
+bool hit_capsule(V3 o, V3 d, double r, double h, double t_min, double& t, V3& n) {
+    double cap = 0;
+    bool missed = false;
+    if (hit_side_within(o, d, r, h, t_min, t, n, cap, missed)) return true;
+    if (missed) return false;
+    return hit_sphere({o.x, o.y, o.z - cap}, d, r, t_min, t, n);
 }
 
 bool hit_cylinder(V3 o, V3 d, double r, double h, double t_min, double& t, V3& n) {
-    bool parallel = false;
-    if (!hit_side(o, d, r, t, parallel)) return false;
-    double cap;
-    if (!parallel) {
-        const double z = o.z + t * d.z;
-        if (std::fabs(z) <= h) {
-            if (t < t_min) return false;
-            n = {(o.x + t * d.x) / r, (o.y + t * d.y) / r, 0};
-            return true;
-        }
-        cap = z > 0 ? h : -h;
-    } else {
-        cap = d.z < 0 ? h : -h;
-    }
-    if (d.z == 0) return false;
+    double cap = 0;
+    bool missed = false;
+    if (hit_side_within(o, d, r, h, t_min, t, n, cap, missed)) return true;
+    if (missed || d.z == 0) return false;
     t = (cap - o.z) / d.z;
     const double x = o.x + t * d.x, y = o.y + t * d.y;
     if (t < t_min || x * x + y * y > r * r) return false;
