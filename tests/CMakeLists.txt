@@ -33,6 +33,8 @@ acerac_add_test(test_configs SOURCES cli/test_configs.cpp LIBS acerac_cli_comman
 
 # The command line end to end, and source formatting.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:acerac>)
+# Every docs/FILE.md#anchor the sources cite exists; nothing cites material outside the repository.
+add_test(NAME doc_links COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_links.py ${PROJECT_SOURCE_DIR})
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)
     add_test(NAME clang_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh

@@ -57,7 +57,7 @@ kill -0 $first 2> /dev/null && pass "the first training is still running" || fai
 # kill -9: the stale lock file never blocks; the resumed run holds the lock.
 kill -9 $first; wait $first 2> /dev/null
 [ -f "$tmp/run/.lock" ] && pass "stale lock file left by kill -9" || fail "no lock file after kill -9"
-# Two --resume started together (the report): exactly one runs, the other exits 2 at once
+# Two --resume started together (as first reported): exactly one runs, the other exits 2 at once
 # naming the first's pid.
 "$bin" train --resume "$tmp/run" > "$tmp/resume1.log" 2>&1 &
 r1=$!; pids+=($r1)

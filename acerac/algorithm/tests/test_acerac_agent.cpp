@@ -1,6 +1,6 @@
 // The ACERAC agent: options, the losses' gradients against finite differences of an independent
-// full-covariance implementation of eqs. (13)-(15) (docs/acerac.md#equations), acting and
-// storing, checkpoints, and learning Pendulum.
+// full-covariance implementation of eqs. (13)-(15) (docs/acerac.md#td-terms-and-soft-truncation),
+// acting and storing, checkpoints, and learning Pendulum.
 #include <torch/torch.h>
 
 #include <catch2/catch.hpp>
