@@ -71,8 +71,9 @@ void ReplayStorage::add(const std::vector<std::pair<std::string, torch::Tensor>>
 void ReplayStorage::save(torch::serialize::OutputArchive& archive,
                          const std::string& prefix) const {
     for (size_t i = 0; i < specs_.size(); ++i) {
-        // Only the filled rows: a young buffer checkpoints small.
-        archive.write(prefix + specs_[i].name, data_[i].narrow(0, 0, size_).contiguous());
+        // Only the filled rows: a young buffer checkpoints small. A copy, since torch saves a
+        // view's whole storage (the narrowed rows alone were written as the full capacity).
+        archive.write(prefix + specs_[i].name, data_[i].narrow(0, 0, size_).clone());
     }
     archive.write(prefix + "counters", torch::tensor({capacity_, static_cast<int64_t>(num_envs_),
                                                       size_, cursor_, total_}));

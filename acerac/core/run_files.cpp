@@ -3,35 +3,86 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include "acerac/core/csv_reader.h"
+#include "acerac/core/run_failure.h"
 #include "acerac/core/strings.h"
 
 namespace acerac {
 
+AtomicFile::AtomicFile(std::string path, std::string tmp)
+    : path_(std::move(path)),
+      tmp_(tmp.empty() ? path_ + ".tmp" + std::to_string(::getpid()) : std::move(tmp)) {
+    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) fail(errno);
+}
+
+AtomicFile::~AtomicFile() {
+    if (fd_ >= 0) {
+        ::close(fd_);
+        ::unlink(tmp_.c_str());
+    }
+}
+
+void AtomicFile::fail(int err) {
+    if (fd_ >= 0) {
+        ::close(fd_);
+        fd_ = -1;
+    }
+    ::unlink(tmp_.c_str());
+    throw RunFailure("cannot write " + path_ + ": " + std::strerror(err));
+}
+
+void AtomicFile::write(const void* data, size_t size) {
+    const char* p = static_cast<const char*>(data);
+    while (size > 0) {
+        const ssize_t n = ::write(fd_, p, size);
+        if (n < 0 && errno == EINTR) continue;
+        // SIGXFSZ ignored (the CLI does), a write past the file size limit fails with EFBIG.
+        if (n <= 0) fail(n < 0 ? errno : ENOSPC);
+        p += n;
+        size -= static_cast<size_t>(n);
+    }
+}
+
+void AtomicFile::commit() {
+    // close() can report a delayed write error (NFS), fsync() one of the page cache.
+    if (::fsync(fd_) != 0) fail(errno);
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) {
+        const int err = errno;
+        ::unlink(tmp_.c_str());
+        throw RunFailure("cannot write " + path_ + ": " + std::strerror(err));
+    }
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+        const int err = errno;
+        ::unlink(tmp_.c_str());
+        throw RunFailure("cannot write " + path_ + ": rename from " + tmp_ + ": " +
+                         std::strerror(err));
+    }
+    // The rename itself is durable once the folder is synced (best effort: some filesystems
+    // refuse fsync on a directory).
+    const size_t slash = path_.rfind('/');
+    const std::string dir = slash == std::string::npos ? "." : path_.substr(0, slash + 1);
+    const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dir_fd >= 0) {
+        ::fsync(dir_fd);
+        ::close(dir_fd);
+    }
+}
+
 void write_file_atomic(const std::string& path, const std::string& text) {
-    const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-    int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd < 0) throw std::runtime_error("cannot write " + tmp);
-    size_t done = 0;
-    while (done < text.size()) {
-        ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-        if (n <= 0) {
-            ::close(fd);
-            throw std::runtime_error("write failed: " + tmp);
-        }
-        done += static_cast<size_t>(n);
-    }
-    ::fsync(fd);
-    ::close(fd);
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        throw std::runtime_error("cannot rename " + tmp + " to " + path);
-    }
+    AtomicFile file(path);
+    file.write(text.data(), text.size());
+    file.commit();
 }
 
 std::string read_file(const std::string& path) {

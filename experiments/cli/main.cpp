@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "acerac/core/agent.h"
 #include "acerac/core/config_file.h"
+#include "acerac/core/run_failure.h"
 #include "acerac/core/trainer.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
@@ -45,6 +47,9 @@ int main(int argc, char** argv) {
     // (3x slower; docs/performance.md#allocator-thresholds). Keep large blocks in the heap instead.
     mallopt(M_MMAP_THRESHOLD, 256 << 20);
     mallopt(M_TRIM_THRESHOLD, 512 << 20);
+    // Past a file size limit (ulimit -f) a write then fails with EFBIG, which the writers report
+    // in one line, instead of the signal killing the run mid-write.
+    std::signal(SIGXFSZ, SIG_IGN);
 
     CLI::App app{"acerac: reinforcement learning with autocorrelated actions (ACERAC)\n"};
     app.require_subcommand(1);
@@ -76,6 +81,9 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 2;
+    } catch (const acerac::RunFailure& e) {  // a failed write, a non-finite number
+        std::fprintf(stderr, "error: %s\n", e.what());
+        return 1;
     } catch (const std::invalid_argument& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 2;

@@ -1,9 +1,12 @@
-# Robustness: run-folder locks, malformed files, absurd sizes, and seeded mutation fuzzing of every
-# reader (config, CSV, MJCF robot, checkpoint). corpus/ holds inputs that once broke a reader.
+# Robustness: run-folder locks, malformed files, absurd sizes, failed writes,
+# and seeded mutation fuzzing of every reader (config, CSV, MJCF robot, checkpoint).
+# corpus/ holds inputs that once broke a reader.
 acerac_add_test(test_robust
     SOURCES test_robust.cpp test_fuzz.cpp
     LIBS acerac_cli_commands acerac::components)
 target_compile_definitions(test_robust PRIVATE
     ACERAC_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/corpus")
 add_test(NAME robust_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_robust_cli.sh
+         $<TARGET_FILE:acerac>)
+add_test(NAME robust_write_failure COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_write_failure.sh
          $<TARGET_FILE:acerac>)

@@ -1,13 +1,17 @@
 // Robustness of the core's file and size handling: the run-folder lock (held, released on exit and
 // on kill -9), the shared CSV reader's line-numbered errors, memory estimates refusing absurd
-// sizes, and the checkpoint loader refusing truncated, corrupt and crafted files.
+// sizes, the checkpoint loader refusing truncated, corrupt and crafted files, and writes that
+// fail past a file size limit.
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <torch/torch.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -16,6 +20,7 @@
 #include "acerac/core/csv_reader.h"
 #include "acerac/core/memory_budget.h"
 #include "acerac/core/replay.h"
+#include "acerac/core/run_failure.h"
 #include "acerac/core/run_files.h"
 #include "acerac/core/run_lock.h"
 #include "robust_test_util.h"
@@ -198,4 +203,44 @@ TEST_CASE("checkpoint loader: truncated, corrupt and size-claiming files give on
     ::unsetenv("ACERAC_AVAILABLE_MEMORY");
     CHECK_THAT(small, Contains("invalid_argument: checkpoint " + path + " needs about") &&
                           Contains("1000 B available"));
+}
+
+TEST_CASE("a write past the file size limit fails in one line and keeps the previous file",
+          "[robust][write]") {
+    robust_test::TempDir dir;
+    const std::string path = dir.path + "/results.csv";
+    acerac::write_file_atomic(path, "old\n");
+    // As under `ulimit -f 4` with SIGXFSZ ignored (the CLI ignores it): write() fails with EFBIG.
+    struct rlimit before {};
+    REQUIRE(::getrlimit(RLIMIT_FSIZE, &before) == 0);
+    struct rlimit limited = before;
+    limited.rlim_cur = 4096;
+    const auto old_handler = ::signal(SIGXFSZ, SIG_IGN);
+    REQUIRE(::setrlimit(RLIMIT_FSIZE, &limited) == 0);
+    std::string error_atomic, error_table;
+    try {
+        acerac::write_file_atomic(path, std::string(10000, 'x'));
+    } catch (const acerac::RunFailure& e) {
+        error_atomic = e.what();
+    }
+    acerac::CsvTable table(path, {"time_step", "value"});
+    for (int i = 0; i < 1000; ++i) table.add_row({i * 1000.0, 0.125 * i});
+    try {
+        table.flush();
+    } catch (const acerac::RunFailure& e) {
+        error_table = e.what();
+    }
+    ::setrlimit(RLIMIT_FSIZE, &before);
+    ::signal(SIGXFSZ, old_handler);
+    const std::string want = "cannot write " + path + ": " + std::strerror(EFBIG);
+    CHECK(error_atomic == want);
+    CHECK(error_table == want);
+    CHECK(robust_test::slurp(path) == "old\n");
+    // No temporary file is left behind.
+    int files = 0;
+    for (const auto& entry : fs::directory_iterator(dir.path)) files += entry.is_regular_file();
+    CHECK(files == 1);
+    // Once the limit is lifted the same write succeeds.
+    table.flush();
+    CHECK(acerac::read_csv(path).texts.size() == 1000);
 }

@@ -3,10 +3,12 @@
 #include <torch/torch.h>
 
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <stdexcept>
 
 #include "acerac/core/checkpoint_file.h"
+#include "acerac/core/run_files.h"
 
 namespace acerac {
 
@@ -96,11 +98,23 @@ void Checkpoint::save(const CheckpointParts& p) const {
     write_part("train_env", p.train_env);
     write_part("eval_env", p.eval_env);
     write_part("agent", p.agent);
-    const std::string tmp = path_ + ".tmp";
-    ar.save_to(tmp);
-    if (std::rename(tmp.c_str(), path_.c_str()) != 0) {
-        throw std::runtime_error("cannot write " + path_);
-    }
+    // Torch's own file writer neither syncs nor says why a write failed: the bytes go through an
+    // AtomicFile instead. The first failed write is kept and thrown once torch is done (an
+    // exception must not cross torch's zip writer).
+    AtomicFile file(path_, path_ + ".tmp");
+    std::exception_ptr failed;
+    ar.save_to([&](const void* data, size_t size) -> size_t {
+        if (!failed) {
+            try {
+                file.write(data, size);
+            } catch (...) {
+                failed = std::current_exception();
+            }
+        }
+        return size;
+    });
+    if (failed) std::rethrow_exception(failed);
+    file.commit();
 }
 
 void Checkpoint::load(CheckpointParts& p) const {
