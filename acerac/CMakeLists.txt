@@ -33,6 +33,7 @@ add_library(acerac_core SHARED
     core/training/checkpoint.cpp
     core/training/episode_tracker.cpp
     core/training/evaluation.cpp
+    core/training/finite_checks.cpp
     core/training/progress_line.cpp
     core/training/run_writers.cpp
     core/training/stop_signals.cpp

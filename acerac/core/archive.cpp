@@ -4,6 +4,8 @@
 
 #include <sstream>
 
+#include "acerac/core/run_failure.h"
+
 namespace acerac {
 
 void StateArchive::module(const std::string& key, torch::nn::Module& m) {
@@ -13,6 +15,13 @@ void StateArchive::module(const std::string& key, torch::nn::Module& m) {
         return;
     }
     if (saving()) {
+        // A checkpoint never holds a network a non-finite gradient has broken: the run stops and
+        // the previous checkpoint stays (docs/training.md#non-finite-numbers).
+        for (const auto& p : m.named_parameters()) {
+            if (!torch::isfinite(p.value()).all().item<bool>()) {
+                throw RunFailure("non-finite parameter " + key + "/" + p.key());
+            }
+        }
         write_sub(*out_, key, m);
         return;
     }

@@ -7,6 +7,7 @@
 
 #include "acerac/core/strings.h"
 #include "acerac/core/training/episode_tracker.h"
+#include "acerac/core/training/finite_checks.h"
 #include "acerac/core/training/progress_line.h"
 #include "acerac/core/training/run_writers.h"
 #include "acerac/core/training/stop_signals.h"
@@ -75,10 +76,15 @@ class TrainingRun {
             torch::Tensor actions =
                 agent.act(train_env_->obs(), train_env_->episode_start(), ActMode::kExplore);
             const StepBatch& batch = train_env_->step(actions);
+            c.step += n_envs;
+            require_finite_batch(batch, c.step);  // before anything enters the replay
             agent.observe(batch);
             episodes_.observe(batch);
-            c.step += n_envs;
-            if (agent.ready_to_update()) progress_.add_metrics(agent.update());
+            if (agent.ready_to_update()) {
+                Metrics metrics = agent.update();
+                require_finite_metrics(metrics, c.step);
+                progress_.add_metrics(metrics);
+            }
             if (c.step >= c.next_log) {
                 c.next_log += o_.log_every();
                 const double steps_per_s = line.update(c.step, out_.last_eval.return_mean);

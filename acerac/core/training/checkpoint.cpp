@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "acerac/core/checkpoint_file.h"
+#include "acerac/core/run_failure.h"
 #include "acerac/core/run_files.h"
 
 namespace acerac {
@@ -97,7 +98,12 @@ void Checkpoint::save(const CheckpointParts& p) const {
     };
     write_part("train_env", p.train_env);
     write_part("eval_env", p.eval_env);
-    write_part("agent", p.agent);
+    try {
+        write_part("agent", p.agent);
+    } catch (const RunFailure& e) {  // a non-finite parameter (StateArchive::module)
+        throw RunFailure("checkpoint at step " + std::to_string(c.step) + " not written: " +
+                         e.what() + "; the run stops, the previous checkpoint is kept");
+    }
     // Torch's own file writer neither syncs nor says why a write failed: the bytes go through an
     // AtomicFile instead. The first failed write is kept and thrown once torch is done (an
     // exception must not cross torch's zip writer).
