@@ -13,7 +13,8 @@ namespace {
 const char* kStops = "the run stops, its last checkpoint is kept";
 
 // Rows [N, width] of float32; the first non-finite value names env, field and component.
-void check_rows(const torch::Tensor& t, const char* field, int64_t step) {
+void check_rows(const torch::Tensor& rows, const char* field, int64_t step) {
+    const torch::Tensor t = rows.contiguous();  // no copy when it already is
     const int64_t n = t.size(0), width = t.dim() > 1 ? t.size(1) : 1;
     const float* v = t.data_ptr<float>();
     for (int64_t i = 0; i < n; ++i) {
