@@ -5,6 +5,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -118,7 +119,8 @@ AcerAgent::AcerAgent(const AgentContext& context, const AcerOptions& options)
                      {{"log_prob", {}, torch::kFloat32}}),
       options_(options),
       noise_(make_noise(options_.noise(), num_envs(), act_dim(), context.spec.control_dt,
-                        context.spec.max_episode_steps, exploration_rng())) {
+                        context.spec.max_episode_steps, exploration_rng())),
+      update_pool_(std::make_unique<ThreadPool>(std::min(context.update_threads, 2))) {
     actor_ = Mlp(mlp_options(obs_dim(), act_dim(), options_.hidden(), options_.activation()));
     critic_ = Mlp(mlp_options(obs_dim(), 1, options_.hidden(), options_.activation()));
     actor_optimizer_ = std::make_unique<torch::optim::Adam>(
@@ -153,6 +155,12 @@ torch::Tensor AcerAgent::act(const torch::Tensor& obs, const torch::Tensor& epis
 // weights, and the two semi-gradient losses on the first step of each trajectory
 // ---------------------------------------------------------------------------------------------
 
+// The actor's and the critic's halves share no parameters and meet only in the constant d, so
+// with update_threads 2 each runs on its own thread: first the no-grad passes behind d (the
+// weights need A, the TD errors V), then each loss's forward, backward and Adam step. Everything
+// random (the length, the starts) is drawn before, and the halves read only the gathered replay
+// rows and d, none with autograd history; with one update thread both halves run here in turn and
+// the numbers are the same (docs/performance.md#threads).
 AcerAgent::Targets AcerAgent::targets(const Trajectories& traj) {
     torch::NoGradGuard no_grad;
     const int64_t B = traj.rows.size(0), m = traj.rows.size(1);
@@ -162,20 +170,29 @@ AcerAgent::Targets AcerAgent::targets(const Trajectories& traj) {
     const torch::Tensor flat_obs = gather("obs").reshape({B * m, obs_dim()});
     const torch::Tensor rewards = gather("reward") * (traj.mask * options_.reward_scale());
     const torch::Tensor terminated = gather("terminated").to(torch::kFloat32);
-    torch::Tensor means = actor_->forward(flat_obs).reshape({B, m, act_dim()});
-    torch::Tensor weights = truncated_weights(
-        log_prob(means, gather("action")) - gather("log_prob"), traj.mask, options_.b());
-    torch::Tensor values = critic_->forward(flat_obs).reshape({B, m});
+    const torch::Tensor actions = gather("action"), old_log_prob = gather("log_prob");
     // V(s_{i+1}) is V(obs[i+1]) inside the trajectory; after its last step it is V of that
     // step's stored next observation (the true final one if the episode ended there).
-    torch::Tensor last = traj.length - 1;
-    torch::Tensor last_next_obs =
+    const torch::Tensor last = traj.length - 1;
+    const torch::Tensor last_next_obs =
         replay()
             .field("next_obs")
             .index({traj.rows.gather(1, last.unsqueeze(1)).squeeze(1), traj.env});
+    torch::Tensor weights, values, last_values;
+    update_pool_->parallel_for(2, [&](int half) {
+        torch::NoGradGuard worker_no_grad;  // grad mode is per thread
+        if (half == 0) {
+            torch::Tensor means = actor_->forward(flat_obs).reshape({B, m, act_dim()});
+            weights =
+                truncated_weights(log_prob(means, actions) - old_log_prob, traj.mask, options_.b());
+        } else {
+            values = critic_->forward(flat_obs).reshape({B, m});
+            last_values = critic_->forward(last_next_obs);
+        }
+    });
     torch::Tensor next_values = torch::zeros_like(values);
     if (m > 1) next_values.narrow(1, 0, m - 1).copy_(values.narrow(1, 1, m - 1));
-    next_values.scatter_(1, last.unsqueeze(1), critic_->forward(last_next_obs));
+    next_values.scatter_(1, last.unsqueeze(1), last_values);
     torch::Tensor d = td_coefficient(rewards, values * traj.mask, next_values * traj.mask,
                                      terminated * traj.mask, weights, options_.gamma());
     return {d, weights};
@@ -190,20 +207,26 @@ Metrics AcerAgent::gradient_step() {
     const torch::Tensor obs0 = replay().field("obs").index({start.row, start.env});
     const torch::Tensor action0 = replay().field("action").index({start.row, start.env});
 
-    // Actor: -log pi(a_0|s_0) d + the bound penalty on A(s_0).
-    torch::Tensor mean0 = actor_->forward(obs0);
-    torch::Tensor actor_loss =
-        (-log_prob(mean0, action0) * t.d + options_.bound_penalty() * bound_penalty(mean0)).mean();
-    actor_optimizer_->zero_grad();
-    actor_loss.backward();
-    actor_optimizer_->step();
-
-    // Critic: -V(s_0) d, a semi-gradient step towards the weighted multi-step target.
-    torch::Tensor v0 = critic_->forward(obs0).squeeze(1);
-    torch::Tensor critic_loss = (-v0 * t.d).mean();
-    critic_optimizer_->zero_grad();
-    critic_loss.backward();
-    critic_optimizer_->step();
+    torch::Tensor mean0, actor_loss, v0, critic_loss;
+    update_pool_->parallel_for(2, [&](int half) {
+        if (half == 0) {
+            // Actor: -log pi(a_0|s_0) d + the bound penalty on A(s_0).
+            mean0 = actor_->forward(obs0);
+            actor_loss =
+                (-log_prob(mean0, action0) * t.d + options_.bound_penalty() * bound_penalty(mean0))
+                    .mean();
+            actor_optimizer_->zero_grad();
+            actor_loss.backward();
+            actor_optimizer_->step();
+        } else {
+            // Critic: -V(s_0) d, a semi-gradient step towards the weighted multi-step target.
+            v0 = critic_->forward(obs0).squeeze(1);
+            critic_loss = (-v0 * t.d).mean();
+            critic_optimizer_->zero_grad();
+            critic_loss.backward();
+            critic_optimizer_->step();
+        }
+    });
 
     TensorMetrics out;
     out.add("loss/actor", actor_loss);

@@ -16,6 +16,7 @@
 #include "acerac/core/mlp.h"
 #include "acerac/core/noise/noise.h"
 #include "acerac/core/off_policy.h"
+#include "acerac/core/thread_pool.h"
 
 namespace acerac::acer {
 
@@ -112,6 +113,9 @@ class AcerAgent : public OffPolicyAgent {
     };
     Targets targets(const Trajectories& trajectories);
 
+    Mlp& actor() { return actor_; }
+    Mlp& critic() { return critic_; }
+
   private:
     Metrics gradient_step() override;
     void learner_state(StateArchive& state) override;
@@ -119,7 +123,8 @@ class AcerAgent : public OffPolicyAgent {
     AcerOptions options_;
     Mlp actor_{nullptr}, critic_{nullptr};
     std::unique_ptr<torch::optim::Adam> actor_optimizer_, critic_optimizer_;
-    std::unique_ptr<NoiseProcess> noise_;  // white, from the exploration stream
+    std::unique_ptr<NoiseProcess> noise_;      // white, from the exploration stream
+    std::unique_ptr<ThreadPool> update_pool_;  // the actor's and the critic's halves of a step
 };
 
 }  // namespace acerac::acer

@@ -6,7 +6,7 @@
 //     minibatch (SAC: actor and both critics), so "update = N units" says how much work beyond
 //     the unavoidable passes the update does;
 //   - end-to-end env steps/s on the real Ant env (act, step, store, update on the agent's cadence).
-// ACERAC is measured with 1 and 2 update threads (actor and critic halves in parallel).
+// ACERAC and ACER are measured with 1 and 2 update threads (actor and critic halves in parallel).
 // Usage: update_bench [iterations=100] [ant_steps=300] [agents...]
 #include <malloc.h>
 #include <time.h>
@@ -292,7 +292,8 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "update_bench: unknown agent '%s'\n", algo.c_str());
             return 2;
         }
-        for (int threads : algo == "acerac" ? std::vector<int>{1, 2} : std::vector<int>{1}) {
+        const bool two_halves = algo == "acerac" || algo == "acer";
+        for (int threads : two_halves ? std::vector<int>{1, 2} : std::vector<int>{1}) {
             at::set_num_threads(1);
             acerac::set_blas_threads(1);  // one BLAS thread per stream of work
             const UpdateTiming t = time_updates(algo, threads, algo == "ppo" ? 3 : iterations);

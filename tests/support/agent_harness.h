@@ -27,6 +27,22 @@ inline AgentContext pendulum_context(int num_envs, uint64_t seed) {
     return AgentContext{env->spec(), num_envs, seed};
 }
 
+// The StepBatch tensors belong to the VecEnv; keep copies to replay them into another agent.
+inline StepBatch copy_batch(const StepBatch& b) {
+    StepBatch c;
+    c.obs = b.obs.clone();
+    c.action = b.action.clone();
+    c.reward = b.reward.clone();
+    c.next_obs = b.next_obs.clone();
+    c.terminated = b.terminated.clone();
+    c.truncated = b.truncated.clone();
+    c.episode_start = b.episode_start.clone();
+    c.reward_terms = b.reward_terms.clone();
+    c.episode_return = b.episode_return.clone();
+    c.episode_length = b.episode_length.clone();
+    return c;
+}
+
 // One iteration of Trainer::run's loop; returns the explored actions.
 inline torch::Tensor loop_step(Agent& agent, VecEnv& env, Metrics* metrics = nullptr) {
     torch::Tensor a = agent.act(env.obs(), env.episode_start(), ActMode::kExplore).clone();

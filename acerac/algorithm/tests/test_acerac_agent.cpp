@@ -22,6 +22,7 @@ using acerac::ActMode;
 using acerac::make_agent;
 using acerac::algorithm::AceracAgent;
 using acerac::algorithm::AceracOptions;
+using acerac::testing::copy_batch;
 
 torch::TensorOptions f64() { return torch::TensorOptions().dtype(torch::kFloat64); }
 
@@ -389,26 +390,6 @@ TEST_CASE("ACERAC acting: explore adds AR(1) noise and stores A(s); deterministi
                        twin.act(obs2, start2, ActMode::kExplore)));
     CHECK_FALSE(agent.ready_to_update());
 }
-
-namespace {
-
-// The StepBatch tensors belong to the VecEnv; keep copies to replay them into another agent.
-acerac::StepBatch copy_batch(const acerac::StepBatch& b) {
-    acerac::StepBatch c;
-    c.obs = b.obs.clone();
-    c.action = b.action.clone();
-    c.reward = b.reward.clone();
-    c.next_obs = b.next_obs.clone();
-    c.terminated = b.terminated.clone();
-    c.truncated = b.truncated.clone();
-    c.episode_start = b.episode_start.clone();
-    c.reward_terms = b.reward_terms.clone();
-    c.episode_return = b.episode_return.clone();
-    c.episode_length = b.episode_length.clone();
-    return c;
-}
-
-}  // namespace
 
 TEST_CASE("ACERAC save/load: a loaded agent continues identically", "[acerac][checkpoint]") {
     auto ctx = pendulum_context(2, 3);
