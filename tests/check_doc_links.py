@@ -35,6 +35,8 @@ for f in sources:
         if "../shared/" in line and f != "tests/check_doc_links.py":
             bad.append(f"{f}:{n}: cites ../shared/, which is outside the repository")
         for doc, anchor in re.findall(r"\b(docs/[\w\-/]+\.md)#([\w\-]+)", line):
+            if doc == "docs/FILE.md":  # the placeholder in this check's own description
+                continue
             target = os.path.join(root, doc)
             if not os.path.isfile(target):
                 bad.append(f"{f}:{n}: {doc} does not exist")
