@@ -1,6 +1,6 @@
 // PPO-clip, top to bottom: options, networks, acting, the rollout buffer, GAE, the losses, the
-// epoch loop with its KL early stop, checkpoints. Equation numbers refer to Schulman et al. 2017
-// (PPO) and 2016 (GAE).
+// epoch loop with its KL early stop or adaptive KL penalty, checkpoints. Equation numbers refer to
+// Schulman et al. 2017 (PPO) and 2016 (GAE).
 #include "baselines/ppo/ppo.h"
 
 #include <torch/torch.h>
@@ -38,7 +38,17 @@ void PpoOptions::validate() const {
     require_at_least("epochs", epochs_, 1);
     require_positive("clip", clip_);
     require_positive("vf_clip", vf_clip_);
+    if (kl_mode_ != "stop" && kl_mode_ != "penalty") {
+        bad_flag("kl_mode", "'" + kl_mode_ + "'", "must be stop or penalty");
+    }
     require_non_negative("target_kl", target_kl_);
+    if (kl_mode_ == "penalty" && !(target_kl_ > 0 && std::isfinite(target_kl_))) {
+        bad_flag("target_kl", format_double(target_kl_),
+                 "must be > 0 and finite with --kl-mode penalty");
+    }
+    if (!(kl_coeff_ >= 0 && std::isfinite(kl_coeff_))) {
+        bad_flag("kl_coeff", format_double(kl_coeff_), "must be >= 0 and finite");
+    }
     require_non_negative("vf_coef", vf_coef_);
     require_non_negative("ent_coef", ent_coef_);
     require_non_negative("max_grad_norm", max_grad_norm_);
@@ -46,6 +56,10 @@ void PpoOptions::validate() const {
     if (!std::isfinite(init_log_std_)) {
         bad_flag("init_log_std", format_double(init_log_std_), "must be finite");
     }
+    if (log_std_ != "free" && log_std_ != "state") {
+        bad_flag("log_std", "'" + log_std_ + "'", "must be free or state");
+    }
+    parse_advantage_norm(advantage_norm_);
     noise_.validate();
     if (hidden_.empty()) bad_flag("hidden", "empty", "needs at least one layer");
     for (int64_t h : hidden_) require_at_least("hidden", h, 1);
@@ -110,9 +124,43 @@ torch::Tensor gaussian_log_prob(const torch::Tensor& mean, const torch::Tensor& 
     return (-0.5 * z.pow(2) - log_std - log_sqrt_2pi).sum(-1);
 }
 
+torch::Tensor gaussian_entropy(const torch::Tensor& log_std) {
+    return (log_std + 0.5 * (1.0 + std::log(2.0 * M_PI))).sum(-1);
+}
+
+torch::Tensor gaussian_kl(const torch::Tensor& mean_p, const torch::Tensor& log_std_p,
+                          const torch::Tensor& mean_q, const torch::Tensor& log_std_q) {
+    torch::Tensor var_ratio = torch::exp(2.0 * (log_std_p - log_std_q));  // s_p^2 / s_q^2
+    torch::Tensor mean_term = (mean_p - mean_q).pow(2) * torch::exp(-2.0 * log_std_q);
+    return (log_std_q - log_std_p + 0.5 * (var_ratio + mean_term) - 0.5).sum(-1);
+}
+
+double adapt_kl_coeff(double coeff, double kl, double target) {
+    if (kl > 2.0 * target) return coeff * 1.5;
+    if (kl < 0.5 * target) return coeff * 0.5;
+    return coeff;
+}
+
+AdvantageNorm parse_advantage_norm(const std::string& value) {
+    if (value == "minibatch" || value == "true") return AdvantageNorm::kMinibatch;
+    if (value == "batch") return AdvantageNorm::kBatch;
+    if (value == "none" || value == "false") return AdvantageNorm::kNone;
+    bad_flag("advantage_norm", "'" + value + "'", "must be minibatch, batch or none");
+}
+
+torch::Tensor standardize_minibatch(const torch::Tensor& advantages) {
+    if (advantages.size(0) <= 1) return advantages;
+    return (advantages - advantages.mean()) / (advantages.std() + 1e-8);
+}
+
+torch::Tensor standardize_batch(const torch::Tensor& advantages) {
+    const double std = advantages.std(/*unbiased=*/false).item<double>();
+    return (advantages - advantages.mean()) / std::max(std, 1e-4);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Agent: networks (RLlib's fully connected model: normc 1.0 hidden layers, 0.01 output layers,
-// separate policy and value networks) and the state-independent log-std
+// separate policy and value networks) and the log-std, free or output by the policy network
 // ---------------------------------------------------------------------------------------------
 
 namespace {
@@ -127,14 +175,21 @@ MlpOptions network(int64_t in, int64_t out, const PpoOptions& options) {
 PpoAgent::PpoAgent(const AgentContext& context, const PpoOptions& options)
     : OnPolicyAgent(context, option_checks::validated(options).on_policy()),
       options_(options),
+      penalty_(options_.kl_mode() == "penalty"),
+      state_log_std_(options_.log_std() == "state"),
+      advantage_norm_(parse_advantage_norm(options_.advantage_norm())),
+      kl_coeff_(options_.kl_coeff()),
       noise_(make_noise(options_.noise(), num_envs(), act_dim(), context.spec.control_dt,
                         context.spec.max_episode_steps, exploration_rng())) {
-    policy_ = Mlp(network(obs_dim(), act_dim(), options_));
+    // State-dependent: one output layer gives mean and log-std (both start near 0, normc 0.01).
+    policy_ = Mlp(network(obs_dim(), state_log_std_ ? 2 * act_dim() : act_dim(), options_));
     value_ = Mlp(network(obs_dim(), 1, options_));
-    log_std_ = torch::full({act_dim()}, options_.init_log_std()).set_requires_grad(true);
     std::vector<torch::Tensor> params = policy_->parameters();
     for (auto& p : value_->parameters()) params.push_back(p);
-    params.push_back(log_std_);
+    if (!state_log_std_) {
+        log_std_ = torch::full({act_dim()}, options_.init_log_std()).set_requires_grad(true);
+        params.push_back(log_std_);
+    }
     optimizer_ =
         std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(options_.lr()));
 }
@@ -144,14 +199,21 @@ PpoAgent::PpoAgent(const AgentContext& context, const PpoOptions& options)
 // does not change during a rollout), so acting costs one small forward pass.
 // ---------------------------------------------------------------------------------------------
 
+PpoAgent::Distribution PpoAgent::distribution(const torch::Tensor& obs) {
+    torch::Tensor out = policy_->forward(obs);
+    if (!state_log_std_) return {out, log_std_};
+    const int64_t d = act_dim();
+    return {out.narrow(-1, 0, d), out.narrow(-1, d, d) + options_.init_log_std()};
+}
+
 torch::Tensor PpoAgent::act(const torch::Tensor& obs, const torch::Tensor& episode_start,
                             ActMode mode) {
     torch::NoGradGuard no_grad;
-    torch::Tensor mean = policy_->forward(obs.to(torch::kFloat32));
-    if (mode == ActMode::kDeterministic) return mean;
+    const Distribution pi = distribution(obs.to(torch::kFloat32));
+    if (mode == ActMode::kDeterministic) return pi.mean.contiguous();
     // Unclipped samples: the env clips, and the stored action keeps the density exact (for white
     // ε; a correlated ε makes the per-step Gaussian density the marginal one, docs/noise.md#ppo).
-    return mean + torch::exp(log_std_) * noise_->sample(episode_start);
+    return pi.mean + torch::exp(pi.log_std) * noise_->sample(episode_start);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -187,42 +249,62 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
     const torch::Tensor obs = rollout.field("obs").reshape({B, obs_dim()});
     const torch::Tensor actions = rollout.field("action").reshape({B, act_dim()});
     const Advantages gae = advantages(rollout);
-    const torch::Tensor &advantages = gae.advantages, &returns = gae.returns,
-                        &old_values = gae.old_values;
-    torch::Tensor old_log_prob;
+    const torch::Tensor &returns = gae.returns, &old_values = gae.old_values;
+    // RLlib standardises the whole train batch once, before the epochs.
+    const torch::Tensor advantages = advantage_norm_ == AdvantageNorm::kBatch
+                                         ? standardize_batch(gae.advantages)
+                                         : gae.advantages;
+    // The rollout policy: its log-densities for the ratios and, in penalty mode, its Gaussian for
+    // KL(old || new) (a copy: the free log-std is updated in place).
+    torch::Tensor old_log_prob, old_mean, old_log_std;
     {
         torch::NoGradGuard no_grad;
-        old_log_prob = gaussian_log_prob(policy_->forward(obs), log_std_, actions);
+        const Distribution old = distribution(obs);
+        old_log_prob = gaussian_log_prob(old.mean, old.log_std, actions);
+        if (penalty_) old_mean = old.mean, old_log_std = old.log_std.clone();
     }
+    const double kl_coeff = kl_coeff_;  // this update's coefficient (adapted after it)
 
     double policy_loss_sum = 0, value_loss_sum = 0, clip_frac_sum = 0, mean_abs_sum = 0,
-           last_kl = 0;
-    int64_t minibatches = 0;
+           last_kl = 0, epoch_kl_sum = 0;
+    int64_t minibatches = 0, epoch_minibatches = 0;
     bool stopped = false;
     for (int64_t epoch = 0; epoch < options_.epochs() && !stopped; ++epoch) {
         torch::Tensor perm =
             torch::randperm(B, sampling_rng(), torch::TensorOptions().dtype(torch::kInt64));
+        epoch_kl_sum = 0, epoch_minibatches = 0;
         for (int64_t start = 0; start < B; start += options_.batch_size()) {
             const torch::Tensor idx =
                 perm.narrow(0, start, std::min(options_.batch_size(), B - start));
             const torch::Tensor mb_obs = obs.index({idx});
-            torch::Tensor mean = policy_->forward(mb_obs);
-            torch::Tensor log_prob = gaussian_log_prob(mean, log_std_, actions.index({idx}));
+            const Distribution pi = distribution(mb_obs);
+            const torch::Tensor& mean = pi.mean;
+            torch::Tensor log_prob = gaussian_log_prob(mean, pi.log_std, actions.index({idx}));
             torch::Tensor log_ratio = log_prob - old_log_prob.index({idx});
             last_kl = approx_kl(log_ratio.detach()).item<double>();
             torch::Tensor adv = advantages.index({idx});
-            if (options_.normalize_advantages() && adv.size(0) > 1) {
-                adv = (adv - adv.mean()) / (adv.std() + 1e-8);
-            }
+            if (advantage_norm_ == AdvantageNorm::kMinibatch) adv = standardize_minibatch(adv);
             torch::Tensor ratio = torch::exp(log_ratio);
             torch::Tensor policy_loss = clipped_policy_loss(ratio, adv, options_.clip());
             torch::Tensor value_loss =
                 clipped_value_loss(value_->forward(mb_obs).squeeze(1), old_values.index({idx}),
                                    returns.index({idx}), options_.vf_clip());
-            // Entropy of a diagonal Gaussian, the same for every state (state-independent std).
-            torch::Tensor entropy = (log_std_ + 0.5 * (1.0 + std::log(2.0 * M_PI))).sum();
+            // The same for every state with a free log-std, else averaged over the minibatch.
+            torch::Tensor entropy =
+                state_log_std_ ? gaussian_entropy(pi.log_std).mean() : gaussian_entropy(log_std_);
             torch::Tensor loss =
                 policy_loss + options_.vf_coef() * value_loss - options_.ent_coef() * entropy;
+            if (penalty_) {
+                // RLlib's penalty: the closed-form KL of the rollout policy to the current one,
+                // averaged over the minibatch (its clipped surrogate stays as well).
+                const torch::Tensor old_ls =
+                    state_log_std_ ? old_log_std.index({idx}) : old_log_std;
+                torch::Tensor kl =
+                    gaussian_kl(old_mean.index({idx}), old_ls, mean, pi.log_std).mean();
+                loss = loss + kl_coeff * kl;
+                epoch_kl_sum += kl.item<double>();
+                ++epoch_minibatches;
+            }
             optimizer_->zero_grad();
             loss.backward();
             if (options_.max_grad_norm() > 0) {
@@ -244,7 +326,7 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
         // once the last minibatch's policy has drifted past the budget, no further epoch runs.
         // (Stopping at the first minibatch over 0.01 let only ~8 of 320 minibatches run per
         // rollout at the paper's settings: PPO then scored 60 on Hopper after 100k steps.)
-        stopped = options_.target_kl() > 0 && last_kl > options_.target_kl();
+        stopped = !penalty_ && options_.target_kl() > 0 && last_kl > options_.target_kl();
     }
 
     const double n = std::max<int64_t>(minibatches, 1);
@@ -253,9 +335,22 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
     m.add("loss/policy", policy_loss_sum / n);
     m.add("loss/value", value_loss_sum / n);
     m.add("train/approx_kl", last_kl);
+    if (penalty_) {
+        // RLlib measures the KL as the mean over the last epoch's minibatches (each before its
+        // step) and adapts the coefficient once per update with it.
+        const double kl = epoch_kl_sum / std::max<int64_t>(epoch_minibatches, 1);
+        kl_coeff_ = adapt_kl_coeff(kl_coeff_, kl, options_.target_kl());
+        m.add("train/kl", kl);
+        m.add("train/kl_coeff", kl_coeff);
+    }
     m.add("train/clip_fraction", clip_frac_sum / n);
     m.add("train/minibatches", static_cast<double>(minibatches));
-    m.add("train/std_mean", torch::exp(log_std_).mean().item<double>());
+    if (state_log_std_) {
+        torch::NoGradGuard no_grad;
+        m.add("train/std_mean", torch::exp(distribution(obs).log_std).mean().item<double>());
+    } else {
+        m.add("train/std_mean", torch::exp(log_std_).mean().item<double>());
+    }
     // Mean |A(s)| over the minibatches: above 1 the env's clipping hides the policy's drift.
     m.add("train/policy_mean_abs", mean_abs_sum / n);
     m.add("train/explained_variance",
@@ -264,15 +359,21 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Checkpoints: networks, log-std, optimiser (the base saves the partial rollout, streams and
-// counters)
+// Checkpoints: networks, log-std, optimiser, KL coefficient (the base saves the partial rollout,
+// streams and counters)
 // ---------------------------------------------------------------------------------------------
 
 void PpoAgent::learner_state(StateArchive& state) {
     state.module("policy", *policy_);
     state.module("value", *value_);
     state.optimizer("optimizer", *optimizer_);
-    state.tensor("log_std", log_std_);
+    if (!state_log_std_) state.tensor("log_std", log_std_);
+    if (penalty_) {
+        // The adaptive coefficient is learner state: a resumed run continues with its value.
+        torch::Tensor coeff = torch::full({1}, kl_coeff_, torch::kFloat64);
+        state.tensor("kl_coeff", coeff);
+        kl_coeff_ = coeff.item<double>();
+    }
     state.part("noise/", *noise_);
 }
 

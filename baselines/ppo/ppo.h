@@ -1,9 +1,10 @@
 // Proximal Policy Optimisation, clip variant (Schulman et al. 2017, arXiv 1707.06347), with
 // generalised advantage estimation (Schulman et al. 2016, arXiv 1506.02438). Defaults are the
 // ACERAC paper's appendix table "PPO hyperparameters"; the value clipping and the losses follow
-// RLlib's PPO, which produced the paper's PPO curves. One departure: the appendix's target KL
-// 0.01 stops the epoch loop early here (as SB3 and CleanRL do), where RLlib uses it as the target
-// of an adaptive KL penalty (kl_coeff 0.2, x1.5 / x0.5); docs/baselines.md#ppo.
+// RLlib's PPO, which produced the paper's PPO curves. By default the appendix's target KL 0.01
+// stops the epoch loop early (as SB3 and CleanRL do); `--kl-mode penalty` uses it as RLlib did,
+// as the target of an adaptive KL penalty, and `--advantage-norm batch` and `--log-std state`
+// give RLlib's other defaults (docs/baselines.md#ppo-as-rllib-ran-it).
 #pragma once
 
 #include <torch/arg.h>
@@ -27,14 +28,23 @@ struct PpoOptions {
     TORCH_ARG(OnPolicyOptions, on_policy) = OnPolicyOptions();  // appendix: horizon 2048
     TORCH_ARG(int64_t, batch_size) = 64;                        // appendix: minibatch size
     TORCH_ARG(int64_t, epochs) = 10;                            // appendix: number of epochs
-    TORCH_ARG(double, clip) = 0.2;                 // appendix: policy clipping coefficient
-    TORCH_ARG(double, vf_clip) = 10.0;             // appendix: value function clipping coefficient
-    TORCH_ARG(double, target_kl) = 0.01;           // appendix: target KL (0 disables early stop)
-    TORCH_ARG(double, vf_coef) = 1.0;              // RLlib vf_loss_coeff
-    TORCH_ARG(double, ent_coef) = 0.0;             // RLlib entropy_coeff
-    TORCH_ARG(double, init_log_std) = 0.0;         // state-independent log-std at the start
-    TORCH_ARG(double, max_grad_norm) = 0.0;        // global gradient-norm clip, 0 = off (RLlib)
-    TORCH_ARG(bool, normalize_advantages) = true;  // per minibatch
+    TORCH_ARG(double, clip) = 0.2;      // appendix: policy clipping coefficient
+    TORCH_ARG(double, vf_clip) = 10.0;  // appendix: value function clipping coefficient
+    // appendix: target KL 0.01. kl_mode "stop": an early stop (0 disables it); "penalty": the
+    // target of RLlib's adaptive KL coefficient, which starts at kl_coeff (RLlib: 0.2).
+    TORCH_ARG(std::string, kl_mode) = "stop";
+    TORCH_ARG(double, target_kl) = 0.01;
+    TORCH_ARG(double, kl_coeff) = 0.2;
+    TORCH_ARG(double, vf_coef) = 1.0;       // RLlib vf_loss_coeff
+    TORCH_ARG(double, ent_coef) = 0.0;      // RLlib entropy_coeff
+    TORCH_ARG(double, init_log_std) = 0.0;  // log-std at the start
+    // "free": one learned log-std per action dimension; "state": the policy network outputs the
+    // log-std beside the mean (RLlib's default, free_log_std=False).
+    TORCH_ARG(std::string, log_std) = "free";
+    TORCH_ARG(double, max_grad_norm) = 0.0;  // global gradient-norm clip, 0 = off (RLlib)
+    // Advantage standardisation: "minibatch" (SB3, CleanRL), "batch" over the whole rollout once
+    // (RLlib's standardize_fields), or "none".
+    TORCH_ARG(std::string, advantage_norm) = "minibatch";
     // Rewards are multiplied by this for learning (not in the appendix: default 1, i.e. off); the
     // value function then learns the scaled V, so vf_clip is in scaled units.
     TORCH_ARG(double, reward_scale) = 1.0;
@@ -60,18 +70,34 @@ struct PpoOptions {
         f("clip", clip_, "policy ratio clipping coefficient (paper: 0.2)", T::kNone);
         f("vf_clip", vf_clip_, "value prediction clipping around the old value (paper: 10)",
           T::kNone);
+        f("kl_mode", kl_mode_,
+          "what the target KL does: stop (end the epochs early) or penalty (RLlib: adaptive KL "
+          "penalty in the loss)",
+          T::kNone);
         f("target_kl", target_kl_,
-          "stop after an epoch whose last minibatch's approximate KL exceeds this (paper: 0.01; 0 "
-          "= off)",
+          "target KL (paper: 0.01). stop: no further epoch after one whose last minibatch's "
+          "approximate KL exceeds it (0 = off); penalty: the coefficient grows x1.5 above twice "
+          "it and shrinks x0.5 below half of it",
+          T::kNone);
+        f("kl_coeff", kl_coeff_,
+          "penalty mode: initial coefficient of the KL(old || new) penalty, adapted after every "
+          "update (RLlib: 0.2)",
           T::kNone);
         f("vf_coef", vf_coef_, "weight of the value loss", T::kNone);
         f("ent_coef", ent_coef_, "weight of the entropy bonus", T::kNone);
-        f("init_log_std", init_log_std_, "initial state-independent log standard deviation",
+        f("init_log_std", init_log_std_,
+          "initial log standard deviation (state: added to the network's log-std output)",
+          T::kNone);
+        f("log_std", log_std_,
+          "policy log standard deviation: free (learned, one per action dimension) or state "
+          "(output by the policy network, RLlib's default)",
           T::kNone);
         f("max_grad_norm", max_grad_norm_, "clip the global gradient norm to this (0 = off)",
           T::kNone);
-        f("normalize_advantages", normalize_advantages_, "standardise advantages in each minibatch",
-          T::kNone);
+        f("advantage_norm", advantage_norm_,
+          "standardise advantages: minibatch (each minibatch), batch (the whole rollout once, "
+          "RLlib) or none",
+          T::kNone, {"normalize_advantages"});
         f("reward_scale", reward_scale_, "rewards are multiplied by this for learning (paper: 1)",
           T::kNone);
         f("hidden", hidden_, "hidden layer sizes of policy and value networks (paper: 256,256)",
@@ -109,6 +135,28 @@ torch::Tensor approx_kl(const torch::Tensor& log_ratio);
 torch::Tensor gaussian_log_prob(const torch::Tensor& mean, const torch::Tensor& log_std,
                                 const torch::Tensor& action);
 
+// Entropy of a diagonal Gaussian, sum_j (log s_j + (1 + log 2 pi) / 2) over the last dimension.
+torch::Tensor gaussian_entropy(const torch::Tensor& log_std);
+
+// KL(p || q) of two diagonal Gaussians in closed form, summed over action dimensions, [B]:
+// sum_j log(s_q / s_p) + (s_p^2 + (m_p - m_q)^2) / (2 s_q^2) - 1/2. The penalty mode's term, with
+// p the rollout's policy and q the current one (RLlib's prev_dist.kl(curr_dist)).
+torch::Tensor gaussian_kl(const torch::Tensor& mean_p, const torch::Tensor& log_std_p,
+                          const torch::Tensor& mean_q, const torch::Tensor& log_std_q);
+
+// RLlib's adaptive KL coefficient, applied once per update with the update's measured mean KL:
+// x1.5 if kl > 2 * target, x0.5 if kl < target / 2, else unchanged.
+double adapt_kl_coeff(double coeff, double kl, double target);
+
+// Advantage standardisation (option advantage_norm). "true" and "false" are the values of the
+// option it replaced, normalize_advantages, and mean minibatch and none.
+enum class AdvantageNorm { kNone, kMinibatch, kBatch };
+AdvantageNorm parse_advantage_norm(const std::string& value);
+// Per minibatch: (A - mean) / (std + 1e-8), unbiased std; a single row is left as it is.
+torch::Tensor standardize_minibatch(const torch::Tensor& advantages);
+// Over the whole rollout, RLlib's rule: (A - mean) / max(std, 1e-4), population std.
+torch::Tensor standardize_batch(const torch::Tensor& advantages);
+
 // The advantages and returns of one rollout under the current value function (what the update
 // optimises towards), [T * N] each, rows in time order.
 struct Advantages {
@@ -124,10 +172,19 @@ class PpoAgent : public OnPolicyAgent {
     torch::Tensor act(const torch::Tensor& obs, const torch::Tensor& episode_start,
                       ActMode mode) override;
 
+    // The policy's Gaussian at these observations: mean [B, d] and log-std ([d] when free,
+    // [B, d] when state-dependent).
+    struct Distribution {
+        torch::Tensor mean;
+        torch::Tensor log_std;
+    };
+    Distribution distribution(const torch::Tensor& obs);
+
     // For tests.
     Mlp& policy() { return policy_; }
     Mlp& value() { return value_; }
-    torch::Tensor& log_std() { return log_std_; }
+    torch::Tensor& log_std() { return log_std_; }  // undefined with log_std "state"
+    double kl_coeff() const { return kl_coeff_; }  // the penalty's current coefficient
     Advantages advantages(const ReplayStorage& rollout);
 
   private:
@@ -136,7 +193,10 @@ class PpoAgent : public OnPolicyAgent {
 
     PpoOptions options_;
     Mlp policy_{nullptr}, value_{nullptr};
-    torch::Tensor log_std_;  // [act_dim], state-independent
+    bool penalty_ = false, state_log_std_ = false;
+    AdvantageNorm advantage_norm_ = AdvantageNorm::kMinibatch;
+    torch::Tensor log_std_;  // [act_dim], with log_std "free" only
+    double kl_coeff_ = 0;    // penalty mode: learner state, checkpointed
     std::unique_ptr<torch::optim::Adam> optimizer_;
     std::unique_ptr<NoiseProcess> noise_;  // behaviour ε, from the exploration stream
 };

@@ -26,6 +26,9 @@ void SacOptions::validate() const {
     if (!(gamma_ >= 0 && gamma_ <= 1))
         bad_flag("gamma", format_double(gamma_), "must be in [0, 1]");
     require_positive("lr", lr_);
+    if (!(alpha_lr_ >= 0 && std::isfinite(alpha_lr_))) {
+        bad_flag("alpha_lr", format_double(alpha_lr_), "must be >= 0 and finite (0 = --lr)");
+    }
     off_policy_.validate();
     if (!(tau_ > 0 && tau_ <= 1)) bad_flag("tau", format_double(tau_), "must be in (0, 1]");
     require_at_least("target_update_interval", target_update_interval_, 1);
@@ -150,8 +153,9 @@ SacAgent::SacAgent(const AgentContext& context, const SacOptions& options)
     std::vector<torch::Tensor> q_params = q1_->parameters();
     for (auto& p : q2_->parameters()) q_params.push_back(p);
     q_optimizer_ = std::make_unique<torch::optim::Adam>(q_params, adam);
-    alpha_optimizer_ =
-        std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_}, adam);
+    const double alpha_lr = options_.alpha_lr() > 0 ? options_.alpha_lr() : options_.lr();
+    alpha_optimizer_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
+                                                            torch::optim::AdamOptions(alpha_lr));
 }
 
 double SacAgent::alpha() const { return std::exp(log_alpha_.item<double>()); }
@@ -186,7 +190,10 @@ torch::Tensor SacAgent::critic_target(const torch::Tensor& reward, const torch::
     auto [mean, log_std] = actor_->forward(next_obs);
     torch::Tensor noise = torch::randn(mean.sizes(), generator, torch::kFloat32);
     SquashedSample next = squashed_gaussian_sample(mean, log_std, noise);
-    return soft_q_target(reward, terminated, q1_target_->forward(next_obs, next.action),
+    // RLlib's no_done_at_end stored every step as not done: the target bootstraps everywhere.
+    const torch::Tensor done =
+        options_.bootstrap_at_termination() ? torch::zeros_like(terminated) : terminated;
+    return soft_q_target(reward, done, q1_target_->forward(next_obs, next.action),
                          q2_target_->forward(next_obs, next.action), next.log_prob, alpha(),
                          options_.gamma(), options_.reward_scale());
 }

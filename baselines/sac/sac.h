@@ -23,6 +23,8 @@ namespace acerac::sac {
 struct SacOptions {
     TORCH_ARG(double, gamma) = 0.99;  // appendix: all algorithms
     TORCH_ARG(double, lr) = 3e-4;     // appendix: 3e-4 (Hopper 1e-4)
+    // The temperature's own Adam step-size (RLlib's entropy_learning_rate); 0: the same as lr.
+    TORCH_ARG(double, alpha_lr) = 0.0;
     // appendix: buffer 1e6, minibatch 256, 1 gradient step per env step; learning starts 1e4
     // (Ant/HalfCheetah; 1e3 for the others in their config files)
     TORCH_ARG(OffPolicyOptions, off_policy) = OffPolicyOptions().learning_starts(10'000);
@@ -35,6 +37,9 @@ struct SacOptions {
     TORCH_ARG(bool, auto_alpha) = true;                // learn alpha (eq. 18)
     TORCH_ARG(double, target_entropy_per_dim) = -1.0;  // target entropy = this * dim(A)
     TORCH_ARG(bool, uniform_warmup) = true;  // uniform random actions until learning starts
+    // Bootstrap also after terminations, as RLlib's no_done_at_end did in the paper's SAC runs
+    // (Ant, HalfCheetah, Walker2D); off, only truncations bootstrap (docs/glossary.md).
+    TORCH_ARG(bool, bootstrap_at_termination) = false;
     // The ε of the reparameterised action at acting time (white: the paper's SAC). Unit variance:
     // the policy's learned std scales it. As pink-noise-rl, the update keeps white ε and white
     // log-probabilities (docs/noise.md#sac).
@@ -48,7 +53,14 @@ struct SacOptions {
     void for_each_field(F&& f) {
         using T = TimeMeaning;
         f("gamma", gamma_, "discount factor", T::kDiscount);
-        f("lr", lr_, "Adam step-size of actor, critics and temperature (paper: 3e-4)", T::kNone);
+        f("lr", lr_,
+          "Adam step-size of actor and critics, and of the temperature unless --alpha-lr is set "
+          "(paper: 3e-4)",
+          T::kNone);
+        f("alpha_lr", alpha_lr_,
+          "Adam step-size of the entropy temperature's log alpha (RLlib: entropy_learning_rate "
+          "3e-4; 0 = the same as --lr)",
+          T::kNone);
         off_policy_.for_each_field(f);
         f("tau", tau_, "target network smoothing coefficient per gradient step (paper: 0.005)",
           T::kNone);
@@ -64,6 +76,10 @@ struct SacOptions {
           "target entropy per action dimension (Haarnoja: -1, i.e. -dim(A))", T::kNone);
         f("uniform_warmup", uniform_warmup_,
           "act uniformly at random until learning starts (else sample the initial policy)",
+          T::kNone);
+        f("bootstrap_at_termination", bootstrap_at_termination_,
+          "bootstrap the Q target after terminated steps too, as if none ended the MDP (RLlib's "
+          "no_done_at_end in the paper's SAC runs; default false: terminations do not bootstrap)",
           T::kNone);
         noise_.for_each_field(f);
     }
@@ -141,7 +157,9 @@ class SacAgent : public OffPolicyAgent {
     QNetwork& q1_target() { return q1_target_; }
     QNetwork& q2_target() { return q2_target_; }
     double alpha() const;
-    // The soft Bellman target of eq. 5 for a minibatch, with next actions drawn by `generator`.
+    torch::Tensor& log_alpha() { return log_alpha_; }
+    // The soft Bellman target of eq. 5 for a minibatch, with next actions drawn by `generator`
+    // (`terminated` is ignored with bootstrap_at_termination).
     torch::Tensor critic_target(const torch::Tensor& reward, const torch::Tensor& next_obs,
                                 const torch::Tensor& terminated, torch::Generator& generator);
 

@@ -1,9 +1,12 @@
 // PPO: GAE against hand computations and analytic limits, the clipped losses, the KL early stop,
 // checkpoints, determinism and learning Pendulum.
+#include <sys/wait.h>
 #include <torch/torch.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "baselines/ppo/ppo.h"
 #include "tests/learning/cli_training.h"
@@ -216,4 +219,290 @@ TEST_CASE(
     CHECK(adv.advantages[2].item<double>() == Approx(a2).epsilon(1e-5));
     CHECK(adv.advantages[3].item<double>() == Approx(a3).epsilon(1e-5));
     CHECK(std::abs(g * v(batches[1].next_obs)) > 1e-6);  // the bootstrap term is not zero
+}
+
+// ---------------------------------------------------------------------------------------------
+// PPO as RLlib ran it: adaptive KL penalty, whole-batch advantage standardisation, log-std
+// output by the policy network (docs/baselines.md#ppo-as-rllib-ran-it)
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// The value of a metric in one update's metrics (NaN when absent).
+double metric(const acerac::Metrics& m, const std::string& name) {
+    for (const auto& [k, v] : m.values)
+        if (k == name) return v;
+    return std::nan("");
+}
+
+// Runs `acerac ARGS`; returns the exit status and stderr's lines.
+std::pair<int, std::vector<std::string>> run_cli(const std::string& args) {
+    namespace fs = std::filesystem;
+    const fs::path err =
+        fs::temp_directory_path() / ("acerac_ppo_cli_" + std::to_string(::getpid()) + ".err");
+    const std::string cmd =
+        std::string(ACERAC_CLI) + " " + args + " > /dev/null 2> " + err.string();
+    const int status = std::system(cmd.c_str());
+    std::vector<std::string> lines;
+    std::ifstream in(err);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    fs::remove(err);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, lines};
+}
+
+PpoOptions penalty_options() {
+    PpoOptions o;
+    o.on_policy().horizon(256);
+    o.batch_size(32).epochs(10).kl_mode("penalty");
+    return o;
+}
+
+// Metrics of the first update of a fresh agent on Pendulum (seed 1, one env).
+acerac::Metrics first_update(PpoAgent& agent) {
+    auto env = acerac::testing::pendulum(1, 4);
+    acerac::Metrics m;
+    while (m.empty()) acerac::testing::loop_step(agent, *env, &m);
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("PPO adaptive KL coefficient follows RLlib's rule", "[ppo][kl_penalty]") {
+    // target 0.01: above 2 * target (0.02) x1.5, below target / 2 (0.005) x0.5, else unchanged;
+    // the bounds themselves leave it unchanged (strict comparisons).
+    CHECK(ppo::adapt_kl_coeff(0.2, 0.03, 0.01) == Approx(0.3));
+    CHECK(ppo::adapt_kl_coeff(0.2, 0.004, 0.01) == Approx(0.1));
+    CHECK(ppo::adapt_kl_coeff(0.2, 0.01, 0.01) == 0.2);
+    CHECK(ppo::adapt_kl_coeff(0.2, 0.02, 0.01) == 0.2);
+    CHECK(ppo::adapt_kl_coeff(0.2, 0.005, 0.01) == 0.2);
+    // A sequence of updates: 0.2 -> 0.3 -> 0.45 -> 0.225 -> 0.225 -> 0.3375.
+    double c = 0.2;
+    for (double kl : {0.05, 0.021, 0.001, 0.012, 1.0}) c = ppo::adapt_kl_coeff(c, kl, 0.01);
+    CHECK(c == Approx(0.2 * 1.5 * 1.5 * 0.5 * 1.5));
+}
+
+TEST_CASE(
+    "PPO Gaussian KL: closed form against Monte Carlo and a hand value, gradient by finite "
+    "differences",
+    "[ppo][kl_penalty]") {
+    // By hand, 1-d: KL(N(0, 1) || N(1, 2^2)) = log 2 + (1 + 1) / 8 - 1/2.
+    auto t = [](std::initializer_list<double> v) { return torch::tensor(v, torch::kFloat64); };
+    CHECK(ppo::gaussian_kl(t({0.0}), t({0.0}), t({1.0}), t({std::log(2.0)})).item<double>() ==
+          Approx(std::log(2.0) + 0.25 - 0.5));
+
+    // Monte Carlo, 3-d: E_p[log p(x) - log q(x)] with x ~ p, densities from the log-density.
+    const auto mp = t({0.3, -1.0, 2.0}), lp = t({-0.5, 0.2, 0.0});
+    const auto mq = t({0.1, -0.4, 2.5}), lq = t({-0.2, 0.0, 0.4});
+    const int n = 400'000;
+    torch::Generator gen = at::detail::createCPUGenerator(3);
+    auto x = mp + torch::exp(lp) * torch::randn({n, 3}, gen, torch::kFloat64);
+    auto log_ratio = ppo::gaussian_log_prob(mp, lp, x) - ppo::gaussian_log_prob(mq, lq, x);
+    const double mc = log_ratio.mean().item<double>();
+    const double se = log_ratio.std().item<double>() / std::sqrt(double(n));
+    const double closed = ppo::gaussian_kl(mp.unsqueeze(0), lp, mq.unsqueeze(0), lq).item<double>();
+    INFO("closed form " << closed << ", Monte Carlo " << mc << " +- " << se);
+    CHECK(std::abs(closed - mc) < 4 * se);
+    CHECK(closed > 0.1);  // far enough from zero for the comparison to mean something
+
+    // The penalty term kl_coeff * mean_b KL(p_b || q_b) in the new policy's (mean, log-std):
+    // autograd against central differences and against the closed-form derivatives
+    // d/dm_q = (m_q - m_p) / s_q^2 and d/dlog s_q = 1 - (s_p^2 + (m_p - m_q)^2) / s_q^2, over B.
+    const double coeff = 0.7;
+    auto mean_p = torch::tensor({{0.3, -1.0}, {0.5, 0.1}}, torch::kFloat64);
+    auto log_std_p = torch::tensor({{-0.5, 0.2}, {0.1, -0.3}}, torch::kFloat64);
+    auto mean_q = torch::tensor({{0.1, -0.4}, {0.9, 0.0}}, torch::kFloat64).set_requires_grad(true);
+    auto log_std_q =
+        torch::tensor({{-0.2, 0.0}, {0.3, -0.1}}, torch::kFloat64).set_requires_grad(true);
+    auto penalty = [&](const torch::Tensor& m, const torch::Tensor& l) {
+        return coeff * ppo::gaussian_kl(mean_p, log_std_p, m, l).mean();
+    };
+    penalty(mean_q, log_std_q).backward();
+    const double h = 1e-6;
+    for (int b = 0; b < 2; ++b) {
+        for (int j = 0; j < 2; ++j) {
+            torch::NoGradGuard no_grad;
+            auto dm = torch::zeros({2, 2}, torch::kFloat64);
+            dm[b][j] = h;
+            const double fd_mean = (penalty(mean_q + dm, log_std_q).item<double>() -
+                                    penalty(mean_q - dm, log_std_q).item<double>()) /
+                                   (2 * h);
+            const double fd_log_std = (penalty(mean_q, log_std_q + dm).item<double>() -
+                                       penalty(mean_q, log_std_q - dm).item<double>()) /
+                                      (2 * h);
+            const double m_p = mean_p[b][j].item<double>(), m_q = mean_q[b][j].item<double>();
+            const double s_p = std::exp(log_std_p[b][j].item<double>());
+            const double s_q = std::exp(log_std_q[b][j].item<double>());
+            const double closed_mean = coeff / 2 * (m_q - m_p) / (s_q * s_q);
+            const double closed_log_std =
+                coeff / 2 * (1 - (s_p * s_p + (m_p - m_q) * (m_p - m_q)) / (s_q * s_q));
+            CHECK(mean_q.grad()[b][j].item<double>() == Approx(fd_mean).epsilon(1e-6));
+            CHECK(mean_q.grad()[b][j].item<double>() == Approx(closed_mean).epsilon(1e-9));
+            CHECK(log_std_q.grad()[b][j].item<double>() == Approx(fd_log_std).epsilon(1e-6));
+            CHECK(log_std_q.grad()[b][j].item<double>() == Approx(closed_log_std).epsilon(1e-9));
+        }
+    }
+}
+
+TEST_CASE(
+    "PPO penalty mode: no early stop, the penalty holds the policy back, the coefficient "
+    "adapts once per update",
+    "[ppo][kl_penalty]") {
+    // A large step-size, which leaves the KL budget (see the early-stop test above).
+    auto run = [](double kl_coeff) {
+        PpoOptions o = penalty_options();
+        o.lr(3e-2).kl_coeff(kl_coeff);
+        auto agent = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(1, 4), o);
+        const acerac::Metrics m = first_update(*agent);
+        CHECK(metric(m, "train/minibatches") == 80);     // all 10 epochs of 8 minibatches
+        CHECK(metric(m, "train/kl_coeff") == kl_coeff);  // the coefficient used in this update
+        // Adapted after the update from the update's measured KL.
+        CHECK(agent->kl_coeff() == ppo::adapt_kl_coeff(kl_coeff, metric(m, "train/kl"), 0.01));
+        return metric(m, "train/kl");
+    };
+    const double kl_free = run(0.0), kl_held = run(100.0);
+    INFO("measured KL without penalty " << kl_free << ", with coefficient 100 " << kl_held);
+    CHECK(kl_free > 0.02);
+    CHECK(kl_held < kl_free / 4);
+}
+
+TEST_CASE("PPO advantage standardisation over the batch and per minibatch on a hand-built batch",
+          "[ppo][advantages]") {
+    const std::vector<double> a = {1, 2, 3, 4, 10, 20, 30, 40};
+    auto adv = torch::tensor(a, torch::kFloat64);
+    // Whole batch, RLlib: (A - mean) / population std, mean 13.75.
+    double mean = 0, ss = 0;
+    for (double v : a) mean += v / a.size();
+    for (double v : a) ss += (v - mean) * (v - mean);
+    const double pop_std = std::sqrt(ss / a.size());
+    auto batch = ppo::standardize_batch(adv);
+    for (size_t i = 0; i < a.size(); ++i)
+        CHECK(batch[i].item<double>() == Approx((a[i] - mean) / pop_std));
+    // Per minibatch {1, 2, 3, 4} and {10, 20, 30, 40}: each half on its own, unbiased std
+    // (sqrt(5/3) and 10 sqrt(5/3)), so both halves come out the same.
+    const double s = std::sqrt(5.0 / 3.0);
+    auto first = ppo::standardize_minibatch(adv.narrow(0, 0, 4));
+    auto second = ppo::standardize_minibatch(adv.narrow(0, 4, 4));
+    for (int i = 0; i < 4; ++i) {
+        CHECK(first[i].item<double>() == Approx((a[i] - 2.5) / s));
+        CHECK(second[i].item<double>() == Approx((a[4 + i] - 25.0) / (10 * s)));
+        CHECK(first[i].item<double>() == Approx(second[i].item<double>()));
+    }
+    // Batch standardisation keeps the halves' difference: the second half is all positive.
+    CHECK(batch[3].item<double>() < 0);
+    CHECK(batch[4].item<double>() < 0);  // 10 < 13.75
+    CHECK(batch[7].item<double>() > 1.5);
+    // Equal advantages: RLlib's floor 1e-4 on the std gives zeros, not NaN.
+    CHECK(
+        ppo::standardize_batch(torch::full({5}, 3.0, torch::kFloat64)).abs().max().item<double>() ==
+        0.0);
+    // The option: the old boolean's values still read, anything else is refused.
+    using ppo::AdvantageNorm;
+    CHECK(ppo::parse_advantage_norm("batch") == AdvantageNorm::kBatch);
+    CHECK(ppo::parse_advantage_norm("minibatch") == AdvantageNorm::kMinibatch);
+    CHECK(ppo::parse_advantage_norm("none") == AdvantageNorm::kNone);
+    CHECK(ppo::parse_advantage_norm("true") == AdvantageNorm::kMinibatch);
+    CHECK(ppo::parse_advantage_norm("false") == AdvantageNorm::kNone);
+    CHECK_THROWS_WITH(ppo::parse_advantage_norm("rollout"),
+                      Catch::Contains("--advantage-norm") && Catch::Contains("rollout"));
+}
+
+TEST_CASE(
+    "PPO state-dependent log-std: log-prob and entropy against an independent computation, "
+    "and the log-std varies with the state",
+    "[ppo][log_std]") {
+    PpoOptions o;
+    o.on_policy().horizon(256);
+    o.batch_size(32).lr(1e-2).log_std("state").init_log_std(-0.5);
+    auto agent = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(1, 4), o);
+    CHECK_FALSE(agent->log_std().defined());  // no free log-std parameter
+    auto env = acerac::testing::pendulum(1, 4);
+    for (int t = 0; t < 3 * 256; ++t) acerac::testing::loop_step(*agent, *env);  // three updates
+
+    torch::NoGradGuard no_grad;
+    torch::Generator gen = at::detail::createCPUGenerator(8);
+    auto obs = torch::randn({64, 3}, gen, torch::kFloat32) * 2.0;
+    const auto pi = agent->distribution(obs);
+    REQUIRE(pi.log_std.sizes() == pi.mean.sizes());
+    // The network's second output half, plus the initial offset.
+    auto out = agent->policy()->forward(obs);
+    CHECK(torch::allclose(pi.log_std, out.narrow(1, 1, 1) - 0.5));
+    CHECK(pi.log_std.std().item<double>() > 1e-3);  // differs from state to state
+
+    auto actions = torch::randn({64, 1}, gen, torch::kFloat32);
+    auto log_prob = ppo::gaussian_log_prob(pi.mean, pi.log_std, actions);
+    for (int b = 0; b < 64; ++b) {
+        const double m = pi.mean[b][0].item<double>(),
+                     s = std::exp(pi.log_std[b][0].item<double>());
+        const double z = (actions[b][0].item<double>() - m) / s;
+        const double expected = -0.5 * z * z - std::log(s) - 0.5 * std::log(2 * M_PI);
+        CHECK(log_prob[b].item<double>() == Approx(expected).epsilon(1e-5));
+    }
+    // Entropy by Monte Carlo at one state, -E[log p(a)], against the closed form the loss uses.
+    const auto m0 = pi.mean.narrow(0, 0, 1), l0 = pi.log_std.narrow(0, 0, 1);
+    auto samples = m0.to(torch::kFloat64) + torch::exp(l0.to(torch::kFloat64)) *
+                                                torch::randn({200'000, 1}, gen, torch::kFloat64);
+    auto lp = ppo::gaussian_log_prob(m0.to(torch::kFloat64), l0.to(torch::kFloat64), samples);
+    const double mc = -lp.mean().item<double>(), se = lp.std().item<double>() / std::sqrt(2e5);
+    CHECK(std::abs(ppo::gaussian_entropy(l0).item<double>() - mc) < 4 * se);
+
+    // Acting samples with the state's own std: the explored actions' spread at one state.
+    const auto one = obs.narrow(0, 0, 1), start = torch::zeros({1}, torch::kBool);
+    std::vector<torch::Tensor> explored;
+    for (int i = 0; i < 4000; ++i)
+        explored.push_back(agent->act(one, start, acerac::ActMode::kExplore));
+    CHECK(torch::cat(explored).std().item<double>() ==
+          Approx(std::exp(l0.item<double>())).epsilon(0.05));
+}
+
+TEST_CASE("PPO penalty mode save/load: the KL coefficient survives exactly",
+          "[ppo][kl_penalty][checkpoint]") {
+    PpoOptions o = penalty_options();
+    o.on_policy().horizon(128);
+    auto a = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(1, 1), o);
+    auto env = acerac::testing::pendulum(1, 11);
+    for (int t = 0; t < 300; ++t) acerac::testing::loop_step(*a, *env);  // two updates
+    CHECK(a->kl_coeff() != 0.2);  // adapted away from its start
+    auto b = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(1, 2), o);
+    acerac::testing::copy_through_archive(*a, *b);
+    CHECK(b->kl_coeff() == a->kl_coeff());
+    // Everything continues identically (actions and every update's metrics, train/kl_coeff too),
+    // also with the other RLlib options.
+    acerac::testing::check_round_trip<PpoAgent>(o, 300, 300);
+    o.log_std("state").advantage_norm("batch");
+    acerac::testing::check_round_trip<PpoAgent>(o, 300, 300);
+}
+
+TEST_CASE("PPO RLlib options reject bad values naming the flag", "[ppo]") {
+    using Catch::Contains;
+    CHECK_THROWS_WITH(PpoOptions().kl_mode("nope").validate(),
+                      Contains("--kl-mode") && Contains("nope"));
+    CHECK_THROWS_WITH(PpoOptions().kl_mode("penalty").target_kl(0).validate(),
+                      Contains("--target-kl"));
+    CHECK_THROWS_WITH(PpoOptions().kl_coeff(-1).validate(), Contains("--kl-coeff"));
+    CHECK_THROWS_WITH(PpoOptions().log_std("learned").validate(),
+                      Contains("--log-std") && Contains("learned"));
+    CHECK_THROWS_WITH(PpoOptions().advantage_norm("x").validate(), Contains("--advantage-norm"));
+    CHECK_NOTHROW(
+        PpoOptions().kl_mode("penalty").log_std("state").advantage_norm("batch").validate());
+}
+
+TEST_CASE("PPO CLI: a bad --kl-mode is one line and exit 2; the rllib config set is valid",
+          "[ppo][cli]") {
+    for (const std::string flag : {"--kl-mode", "--log-std", "--advantage-norm"}) {
+        INFO(flag);
+        auto [code, lines] = run_cli("train --algo ppo --env Pendulum --dry-run " + flag + " nope");
+        CHECK(code == 2);
+        REQUIRE(lines.size() == 1);
+        CHECK_THAT(lines[0], Catch::Contains(flag) && Catch::Contains("nope"));
+    }
+    const std::filesystem::path dir =
+        std::filesystem::path(__FILE__).parent_path().parent_path() / "configs" / "rllib";
+    for (const char* env : {"Hopper", "Walker2D", "HalfCheetah", "Ant"}) {
+        INFO(env);
+        const auto file = dir / (std::string(env) + ".ini");
+        REQUIRE(std::filesystem::exists(file));
+        auto [code, lines] = run_cli("train --algo ppo --env " + std::string(env) + " --config " +
+                                     file.string() + " --dry-run");
+        CHECK(code == 0);
+    }
 }

@@ -212,3 +212,77 @@ TEST_CASE("SAC temperature moves toward the target entropy", "[sac][alpha]") {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// SAC as RLlib ran it (docs/baselines.md#sac-as-rllib-ran-it)
+// ---------------------------------------------------------------------------------------------
+
+TEST_CASE("SAC alpha_lr is the temperature's step-size: the first move is Adam's first step",
+          "[sac][alpha]") {
+    // Adam's first step from zero moments is lr * g / (|g| + 1e-8) (bias-corrected m = g,
+    // v = g^2), i.e. lr in size whatever the gradient g of the temperature loss, unless |g| is
+    // tiny; so log alpha moves by exactly the temperature's step-size at the first gradient step.
+    auto first_move = [](double lr, double alpha_lr) {
+        SacOptions options = pendulum_options();
+        options.lr(lr).alpha_lr(alpha_lr);
+        options.off_policy().learning_starts(64).batch_size(32);
+        auto env = acerac::testing::pendulum(1, 6);
+        auto agent = acerac::make_agent<SacAgent>(acerac::testing::pendulum_context(1, 6), options);
+        acerac::Metrics m;
+        double before = 0;
+        while (m.empty()) {
+            before = agent->log_alpha().item<double>();
+            acerac::testing::loop_step(*agent, *env, &m);
+        }
+        REQUIRE(agent->gradient_steps_done() == 1);
+        return agent->log_alpha().item<double>() - before;
+    };
+    CHECK(std::abs(first_move(3e-4, 0.05)) == Approx(0.05).epsilon(1e-4));
+    CHECK(std::abs(first_move(3e-4, 1e-3)) == Approx(1e-3).epsilon(1e-4));
+    CHECK(std::abs(first_move(3e-4, 0.0)) == Approx(3e-4).epsilon(1e-4));  // 0: the same as lr
+    CHECK(std::abs(first_move(2e-3, 0.0)) == Approx(2e-3).epsilon(1e-4));
+    CHECK_THROWS_WITH(SacOptions().alpha_lr(-1).validate(), Catch::Contains("--alpha-lr"));
+}
+
+TEST_CASE("SAC bootstrap_at_termination: a terminated step bootstraps like any other",
+          "[sac][truncation]") {
+    SacOptions options = pendulum_options();
+    options.reward_scale(2.0).gamma(0.9).bootstrap_at_termination(true);
+    options.off_policy().learning_starts(2).batch_size(2);
+    auto agent = acerac::make_agent<SacAgent>(acerac::testing::pendulum_context(1, 4), options);
+    acerac::testing::feed(*agent, {{1.5f, true, false, true}, {-0.5f, false, true, false}}, 3);
+    const auto& replay = agent->replay();
+    REQUIRE(replay.field("terminated")[0][0].item<bool>());  // stored as terminated
+    const torch::Tensor reward = replay.field("reward").narrow(0, 0, 2).squeeze(1);
+    const torch::Tensor next_obs = replay.field("next_obs").narrow(0, 0, 2).squeeze(1);
+    const torch::Tensor terminated = replay.field("terminated").narrow(0, 0, 2).squeeze(1);
+    torch::Generator g1 = at::detail::createCPUGenerator(5), g2 = at::detail::createCPUGenerator(5);
+    const torch::Tensor y =
+        agent->critic_target(reward, next_obs, terminated.to(torch::kFloat32), g1);
+    torch::NoGradGuard no_grad;
+    auto [mean, log_std] = agent->actor()->forward(next_obs);
+    const torch::Tensor u = mean + torch::exp(log_std) * torch::randn(mean.sizes(), g2);
+    const torch::Tensor a = torch::tanh(u);
+    const torch::Tensor log_prob = sac::squashed_gaussian_log_prob(mean, log_std, u);
+    for (int i = 0; i < 2; ++i) {
+        const double q = std::min(agent->q1_target()->forward(next_obs, a)[i].item<double>(),
+                                  agent->q2_target()->forward(next_obs, a)[i].item<double>());
+        const double r = reward[i].item<double>();
+        const double expected = 2.0 * r + 0.9 * (q - agent->alpha() * log_prob[i].item<double>());
+        CHECK(y[i].item<double>() == Approx(expected).epsilon(1e-5));
+        CHECK(std::abs(expected - 2.0 * r) > 1e-3);
+    }
+}
+
+TEST_CASE("SAC rllib config set is valid for the four Bullet envs", "[sac][cli]") {
+    const std::filesystem::path dir =
+        std::filesystem::path(__FILE__).parent_path().parent_path() / "configs" / "rllib";
+    for (const char* env : {"Hopper", "Walker2D", "HalfCheetah", "Ant"}) {
+        INFO(env);
+        const auto file = dir / (std::string(env) + ".ini");
+        REQUIRE(std::filesystem::exists(file));
+        const std::string cmd = std::string(ACERAC_CLI) + " train --algo sac --env " + env +
+                                " --config " + file.string() + " --dry-run > /dev/null 2>&1";
+        CHECK(std::system(cmd.c_str()) == 0);
+    }
+}
