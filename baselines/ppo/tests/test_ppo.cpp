@@ -286,9 +286,10 @@ TEST_CASE(
     "differences",
     "[ppo][kl_penalty]") {
     // By hand, 1-d: KL(N(0, 1) || N(1, 2^2)) = log 2 + (1 + 1) / 8 - 1/2.
-    auto t = [](std::initializer_list<double> v) { return torch::tensor(v, torch::kFloat64); };
-    CHECK(ppo::gaussian_kl(t({0.0}), t({0.0}), t({1.0}), t({std::log(2.0)})).item<double>() ==
-          Approx(std::log(2.0) + 0.25 - 0.5));
+    auto t = [](std::vector<double> v) { return torch::tensor(v, torch::kFloat64); };
+    const double hand =
+        ppo::gaussian_kl(t({0.0}), t({0.0}), t({1.0}), t({std::log(2.0)})).item<double>();
+    CHECK(hand == Approx(std::log(2.0) + 0.25 - 0.5));
 
     // Monte Carlo, 3-d: E_p[log p(x) - log q(x)] with x ~ p, densities from the log-density.
     const auto mp = t({0.3, -1.0, 2.0}), lp = t({-0.5, 0.2, 0.0});
@@ -458,6 +459,7 @@ TEST_CASE("PPO penalty mode save/load: the KL coefficient survives exactly",
           "[ppo][kl_penalty][checkpoint]") {
     PpoOptions o = penalty_options();
     o.on_policy().horizon(128);
+    o.lr(3e-3);  // the policy moves enough for the coefficient to leave its start
     auto a = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(1, 1), o);
     auto env = acerac::testing::pendulum(1, 11);
     for (int t = 0; t < 300; ++t) acerac::testing::loop_step(*a, *env);  // two updates
