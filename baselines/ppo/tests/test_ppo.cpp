@@ -176,6 +176,12 @@ TEST_CASE("PPO learns Pendulum (acerac train, median of 3 seeds)", "[ppo][learni
     acerac::testing::check_learns_pendulum("ppo", 100'000, 20'000, -400);
 }
 
+TEST_CASE("PPO with the adaptive KL penalty learns Pendulum (acerac train, median of 3 seeds)",
+          "[ppo][learning][kl_penalty]") {
+    // Pendulum.ini's target KL 0.1 becomes the penalty's target.
+    acerac::testing::check_learns_pendulum("ppo", 100'000, 20'000, -400, "--kl-mode penalty");
+}
+
 TEST_CASE(
     "PPO advantages of a hand-built rollout: truncation bootstraps V(final obs) and cuts "
     "the recursion, termination does not bootstrap",
