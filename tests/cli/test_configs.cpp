@@ -1,5 +1,5 @@
-// Every algorithm's per-env config files hold valid options under their current names, for envs
-// that exist: read with the same reader and flag binding as `acerac train`.
+// Every algorithm's per-env config files, config sets included, hold valid options under their
+// current names, for envs that exist: read with the same reader and flag binding as `acerac train`.
 #include <catch2/catch.hpp>
 #include <filesystem>
 
@@ -17,7 +17,8 @@ TEST_CASE("every algorithm's config files are valid", "[configs]") {
     for (const auto& algo : acerac::agent_registry().names()) {
         const std::string dir = acerac::agent_registry().get(algo).config_dir;
         if (dir.empty() || !fs::is_directory(dir)) continue;
-        for (const auto& entry : fs::directory_iterator(dir)) {
+        // Config sets (--config-set NAME) are subfolders of the same files.
+        for (const auto& entry : fs::recursive_directory_iterator(dir)) {
             if (entry.path().extension() != ".ini") continue;
             const std::string path = entry.path().string();
             INFO(path);

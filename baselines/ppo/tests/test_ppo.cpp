@@ -494,7 +494,7 @@ TEST_CASE("PPO RLlib options reject bad values naming the flag", "[ppo]") {
         PpoOptions().kl_mode("penalty").log_std("state").advantage_norm("batch").validate());
 }
 
-TEST_CASE("PPO CLI: a bad --kl-mode is one line and exit 2; the rllib config set is valid",
+TEST_CASE("PPO CLI: a bad --kl-mode is one line and exit 2; --config-set rllib is valid",
           "[ppo][cli]") {
     for (const std::string flag : {"--kl-mode", "--log-std", "--advantage-norm"}) {
         INFO(flag);
@@ -509,8 +509,10 @@ TEST_CASE("PPO CLI: a bad --kl-mode is one line and exit 2; the rllib config set
         INFO(env);
         const auto file = dir / (std::string(env) + ".ini");
         REQUIRE(std::filesystem::exists(file));
-        auto [code, lines] = run_cli("train --algo ppo --env " + std::string(env) + " --config " +
-                                     file.string() + " --dry-run");
+        auto [code, lines] =
+            run_cli("train --algo ppo --env " + std::string(env) + " --config-set rllib --dry-run");
         CHECK(code == 0);
+        REQUIRE(lines.size() == 1);  // "dry run: ... (per-env defaults: <the set's file>)"
+        CHECK_THAT(lines[0], Catch::Contains("rllib/" + std::string(env) + ".ini"));
     }
 }

@@ -274,7 +274,7 @@ TEST_CASE("SAC bootstrap_at_termination: a terminated step bootstraps like any o
     }
 }
 
-TEST_CASE("SAC rllib config set is valid for the four Bullet envs", "[sac][cli]") {
+TEST_CASE("SAC --config-set rllib is valid for the four Bullet envs", "[sac][cli]") {
     const std::filesystem::path dir =
         std::filesystem::path(__FILE__).parent_path().parent_path() / "configs" / "rllib";
     for (const char* env : {"Hopper", "Walker2D", "HalfCheetah", "Ant"}) {
@@ -282,7 +282,7 @@ TEST_CASE("SAC rllib config set is valid for the four Bullet envs", "[sac][cli]"
         const auto file = dir / (std::string(env) + ".ini");
         REQUIRE(std::filesystem::exists(file));
         const std::string cmd = std::string(ACERAC_CLI) + " train --algo sac --env " + env +
-                                " --config " + file.string() + " --dry-run > /dev/null 2>&1";
+                                " --config-set rllib --dry-run > /dev/null 2>&1";
         CHECK(std::system(cmd.c_str()) == 0);
     }
 }
