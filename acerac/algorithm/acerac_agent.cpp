@@ -8,6 +8,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "acerac/algorithm/noise_value_critic.h"
 #include "acerac/core/archive.h"
 #include "acerac/core/noise/noise.h"
 #include "acerac/core/option_checks.h"
@@ -35,6 +36,9 @@ void require(bool ok, const char* field, int64_t value, const char* rule) {
 
 void AceracOptions::validate() const {
     // Written as !(ok) tests so NaN fails every range check.
+    if (critic_ != "value" && critic_ != "noise-value") {
+        bad_option("critic", "'" + critic_ + "'", "value or noise-value");
+    }
     noise_.validate();
     if (!is_markov_noise(noise_.noise())) {
         // docs/noise.md#acerac: the window densities condition on the previous sample only.
@@ -62,8 +66,9 @@ void AceracOptions::validate() const {
 }
 
 // =================================== networks ===================================
-// Actor A(s; θ) (eq. 9) and critic V(s; ν): MLPs with normc(1.0) weights, zero biases,
-// linear outputs, as the authors. No target networks, no learned std (σ is fixed).
+// Actor A(s; θ) (eq. 9) and critic V(s; ν), or W(s, u; ν) on the concatenation of s and the
+// d-vector u: MLPs with normc(1.0) weights, zero biases, linear outputs, as the authors. No
+// target networks, no learned std (σ is fixed).
 
 namespace {
 
@@ -81,7 +86,7 @@ AceracAgent::AceracAgent(const AgentContext& context, const AceracOptions& optio
                      {{"mean", {context.spec.act_dim}, torch::kFloat32}}),
       options_(options),
       actor_(make_mlp(obs_dim(), act_dim(), options_)),
-      critic_(make_mlp(obs_dim(), 1, options_)),
+      critic_(make_mlp(obs_dim() + (options_.noise_value_critic() ? act_dim() : 0), 1, options_)),
       // The exploration stream drives the noise (as the generator ACERAC always seeded from it).
       noise_(make_noise(options_.noise(), num_envs(), act_dim(), context.spec.control_dt,
                         context.spec.max_episode_steps, exploration_rng())),
@@ -205,6 +210,17 @@ CriticTerms critic_terms(Mlp& critic, const WindowBatch& w) {
     return t;
 }
 
+torch::Tensor soft_truncated_ratios(const ActorTerms& a, double b) {
+    // ψ_b(x) = b tanh(x/b). exp overflow to +inf is harmless: tanh(inf) = 1 gives b.
+    return b * torch::tanh(torch::exp(a.log_phi_now.detach() - a.log_phi_then) / b);
+}
+
+torch::Tensor discounted_returns(const WindowBatch& w, const LossConstants& c) {
+    const int64_t tau = w.obs.size(1);
+    const auto gamma_pow = torch::pow(c.gamma, torch::arange(tau, w.obs.options()));  // γ^k
+    return torch::cumsum(w.reward * (w.valid * c.reward_scale) * gamma_pow, 1);
+}
+
 AceracLosses combine_terms(const ActorTerms& a, const CriticTerms& v, const WindowBatch& w,
                            const LossConstants& c) {
     const int64_t tau = w.obs.size(1);
@@ -212,13 +228,11 @@ AceracLosses combine_terms(const ActorTerms& a, const CriticTerms& v, const Wind
     const auto valid = w.valid;
     const auto length = valid.sum(1);  // L
 
-    // eq. (13), second factor: ψ_b(φ_now/φ_then), ψ_b(x) = b tanh(x/b). exp overflow
-    // to +inf is harmless: tanh(inf) = 1 gives b.
-    const auto psi = c.b * torch::tanh(torch::exp(a.log_phi_now.detach() - a.log_phi_then) / c.b);
+    // eq. (13), second factor: ψ_b(φ_now/φ_then).
+    const auto psi = soft_truncated_ratios(a, c.b);
 
     // eq. (13), first factor: r_i + … + γ^{n-1} r_{i+n-1} + γⁿ V(s_{i+n}) − V(s_i).
-    const auto returns =
-        torch::cumsum(w.reward * (valid * c.reward_scale) * gamma_pow.slice(0, 0, tau), 1);
+    const auto returns = discounted_returns(w, c);
     const auto td =
         returns + gamma_pow.slice(0, 1) * v.value_next - v.value_start.detach().unsqueeze(1);
 
@@ -268,6 +282,7 @@ Metrics AceracAgent::gradient_step() {
     Windows windows = WindowSampler::sample(replay(), off_policy_options().batch_size(),
                                             options_.window_length(), sampling_rng());
     WindowBatch batch = gather_window_batch(replay(), windows);
+    if (options_.noise_value_critic()) return noise_value_gradient_step(batch, constants);
     // The actor's and the critic's halves share no parameters and meet only in the constants
     // TD and ψ, so each half runs forward, then backward and Adam, on its own thread (with one
     // update thread, both run here in turn; the numbers are the same).
@@ -321,6 +336,77 @@ Metrics AceracAgent::gradient_step() {
     m.add("train/log_ratio_abs_mean", losses.log_ratio.abs().sum() / n_valid);
     m.add("train/window_length", valid.sum(1).mean());
     m.add("train/has_prev", batch.has_prev.mean());
+    m.add("train/actor_mean_abs", (losses.mean_now.abs().mean(2) * valid).sum() / n_valid);
+    m.add("train/actor_out_of_bounds",
+          ((losses.mean_now.abs() > 1.0).to(valid.scalar_type()).mean(2) * valid).sum() / n_valid);
+    m.add("grad/actor_norm", actor_grad);
+    m.add("grad/critic_norm", critic_grad);
+    return m.read();
+}
+
+// The later variant's step (docs/acerac.md#the-noise-value-critic-variant). Its actor loss reads
+// the critic (the bootstrap term W(s_{i+L}, u_{i+L}(θ))), so the halves meet in one more place: the
+// actor's backward pass runs through the critic's weights. Both halves therefore finish their
+// backward passes before either optimiser steps, and the actor's pass accumulates gradients into
+// the actor's parameters only.
+Metrics AceracAgent::noise_value_gradient_step(const WindowBatch& batch,
+                                               const LossConstants& constants) {
+    ActorTerms actor_half;
+    NoiseValueBootstrap bootstrap;
+    NoiseValueCriticTerms critic_half;
+    update_pool_->parallel_for(2, [&](int half) {
+        if (half == 0) {
+            actor_half = actor_terms(actor_, batch, precisions_, constants);
+            bootstrap = noise_value_bootstrap(actor_, critic_, actor_half, batch, constants.alpha);
+        } else {
+            critic_half = noise_value_critic_terms(actor_, critic_, batch, constants.alpha);
+        }
+    });
+    NoiseValueLosses losses =
+        combine_noise_value_terms(actor_half, bootstrap, critic_half, batch, constants);
+    double actor_grad = 0, critic_grad = 0;
+    const auto actor_params = actor_->parameters();
+    update_pool_->parallel_for(2, [&](int half) {
+        if (half == 0) {
+            actor_optimizer_->zero_grad();
+            losses.actor.backward({}, c10::nullopt, false, at::TensorList(actor_params));
+            actor_grad = grad_norm(actor_params);
+        } else {
+            critic_optimizer_->zero_grad();
+            losses.critic.backward();
+            critic_grad = grad_norm(critic_->parameters());
+        }
+    });
+    update_pool_->parallel_for(2, [&](int half) {
+        if (half == 0) {
+            actor_optimizer_->step();
+        } else {
+            critic_optimizer_->step();
+        }
+    });
+
+    // Metrics of the one full-window term per window, read with one synchronisation.
+    torch::NoGradGuard no_grad;
+    const auto valid = batch.valid;
+    const auto td = losses.td;
+    const auto td_mean = td.mean();
+    TensorMetrics m;
+    m.add("loss/actor", losses.actor);
+    m.add("loss/critic", losses.critic);
+    m.add("loss/bound_penalty", losses.penalty);
+    m.add("loss/actor_bootstrap", losses.bootstrap);
+    m.add("train/td_mean", td_mean);
+    m.add("train/td_abs_mean", td.abs().mean());
+    m.add("train/td_std", (td.square().mean() - td_mean.square()).clamp_min(0).sqrt());
+    m.add("train/value_mean", losses.value.mean());
+    m.add("train/target_mean", (td + losses.value).mean());
+    m.add("train/psi_mean", losses.psi.mean());
+    m.add("train/psi_saturated", (losses.psi > 0.99 * options_.b()).to(valid.scalar_type()).mean());
+    m.add("train/log_ratio_mean", losses.log_ratio.mean());
+    m.add("train/log_ratio_abs_mean", losses.log_ratio.abs().mean());
+    m.add("train/window_length", valid.sum(1).mean());
+    m.add("train/has_prev", batch.has_prev.mean());
+    const auto n_valid = valid.sum();
     m.add("train/actor_mean_abs", (losses.mean_now.abs().mean(2) * valid).sum() / n_valid);
     m.add("train/actor_out_of_bounds",
           ((losses.mean_now.abs() > 1.0).to(valid.scalar_type()).mean(2) * valid).sum() / n_valid);

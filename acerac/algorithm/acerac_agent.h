@@ -7,6 +7,10 @@
 // redrawn at every episode start, truncations included, and the first step of every episode uses Ω0
 // with μ = η = 0; the estimate ξ̂ = a_{i-1} − A(s_{i-1}; θ) is a constant; TD terms and density
 // ratios are constants in both losses; truncations bootstrap V, terminations give V = 0.
+//
+// `critic = noise-value` selects the authors' later variant (noise-value critic W(s, u), one
+// full-window TD term): acerac/algorithm/noise_value_critic.h,
+// docs/acerac.md#the-noise-value-critic-variant.
 #pragma once
 
 #include <torch/arg.h>
@@ -29,6 +33,10 @@ namespace acerac::algorithm {
 // said otherwise. Per-env values
 // (Hopper σ, Walker2D step-sizes) live in acerac/algorithm/configs/<Env>.ini.
 struct AceracOptions {
+    // The critic: "value", V(s) and the mean over every window prefix (the paper's variant), or
+    // "noise-value", W(s, u) with one full-window term (the authors' later variant,
+    // docs/acerac.md#the-noise-value-critic-variant; its settings are configs/noise-value/).
+    TORCH_ARG(std::string, critic) = "value";
     // The exploration noise: AR(1) with α 0.5 and σ 0.4, C = σ²I (Table 1); any Markov process
     // (white = α 0, ar1, ou) has exact window densities (docs/noise.md#acerac).
     TORCH_ARG(NoiseOptions, noise) =
@@ -56,6 +64,10 @@ struct AceracOptions {
     template <typename F>
     void for_each_field(F&& f) {
         using T = TimeMeaning;
+        f("critic", critic_,
+          "value: V(s), the mean over every window prefix (paper); noise-value: W(s, u), one "
+          "full-window term (the authors' later variant)",
+          T::kNone);
         noise_.for_each_field(f);  // paper: ar1, alpha 0.5, noise_std 0.4 (Hopper 0.3)
         f("window_length", window_length_, "longest replayed action sequence tau >= 1 (paper: 4)",
           T::kStepCount, {"tau"});
@@ -73,6 +85,7 @@ struct AceracOptions {
         f("reward_scale", reward_scale_, "rewards are multiplied by this for learning (paper: 1)",
           T::kNone);
     }
+    bool noise_value_critic() const { return critic_ == "noise-value"; }
     // Throws std::invalid_argument naming the flag (--noise-alpha) and the bad value; a non-Markov
     // --noise gets a one-line reason.
     void validate() const;
@@ -133,6 +146,12 @@ struct CriticTerms {
 };
 CriticTerms critic_terms(Mlp& critic, const WindowBatch& batch);
 
+// Shared by both critics. ψ_b(φ_now/φ_then) of every prefix, [B, τ], a constant (eq. 13, second
+// factor).
+torch::Tensor soft_truncated_ratios(const ActorTerms& actor, double b);
+// Σ_{k<n} γ^k c r_{i+k} for every prefix n = 1..τ, [B, τ] (eq. 13's rewards; padding is zero).
+torch::Tensor discounted_returns(const WindowBatch& batch, const LossConstants& constants);
+
 AceracLosses combine_terms(const ActorTerms& actor, const CriticTerms& critic,
                            const WindowBatch& batch, const LossConstants& constants);
 
@@ -156,10 +175,11 @@ class AceracAgent : public OffPolicyAgent {
 
   private:
     Metrics gradient_step() override;
+    Metrics noise_value_gradient_step(const WindowBatch& batch, const LossConstants& constants);
     void learner_state(StateArchive& state) override;
 
     AceracOptions options_;
-    Mlp actor_, critic_;
+    Mlp actor_, critic_;  // critic_ is V(s) or, with critic = noise-value, W(s, u)
     std::unique_ptr<torch::optim::Adam> actor_optimizer_, critic_optimizer_;
     std::unique_ptr<NoiseProcess> noise_;  // Markov (validate() checks): noise_->markov() != null
     Ar1Precisions precisions_;

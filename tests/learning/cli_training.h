@@ -114,13 +114,14 @@ inline double median(std::vector<double> values) {
 
 // The Pendulum check every agent passes: `acerac train` with the agent's configs/Pendulum.ini on
 // seeds 0, 1, 2; each run starts as bad as random (so learning did the work), and the median of
-// the last evaluations (10 deterministic episodes) beats `threshold`.
+// the last evaluations (10 deterministic episodes) beats `threshold`. `flags` are added to the
+// command line (e.g. `--config FILE` for another config set).
 inline void check_learns_pendulum(const std::string& algo, int64_t steps, int64_t eval_every,
-                                  double threshold) {
-    const auto runs = train_seeds_with_cli(
-        algo, "Pendulum", steps,
-        "--eval-every " + std::to_string(eval_every) + " --eval-episodes 10 --checkpoint-every 0",
-        {0, 1, 2});
+                                  double threshold, const std::string& flags = "") {
+    const auto runs = train_seeds_with_cli(algo, "Pendulum", steps,
+                                           "--eval-every " + std::to_string(eval_every) +
+                                               " --eval-episodes 10 --checkpoint-every 0 " + flags,
+                                           {0, 1, 2});
     std::vector<double> finals;
     for (size_t seed = 0; seed < runs.size(); ++seed) {
         std::ostringstream curve;

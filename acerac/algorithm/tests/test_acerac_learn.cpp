@@ -20,3 +20,12 @@ TEST_CASE("ACERAC learns Pendulum (acerac train, median of 3 seeds)", "[acerac][
     // A random policy scores about -1200, a swing-up policy -150..-250.
     acerac::testing::check_learns_pendulum("acerac", 12000, 3000, -400);
 }
+
+TEST_CASE("ACERAC noise-value learns Pendulum (acerac train, median of 3 seeds)",
+          "[acerac][noise-value][learn]") {
+    // The later variant with its Pendulum settings (configs/noise-value/Pendulum.ini), the same
+    // budget and threshold as the paper's variant.
+    acerac::testing::check_learns_pendulum("acerac", 12000, 3000, -400,
+                                           "--config " ACERAC_SOURCE_DIR
+                                           "/acerac/algorithm/configs/noise-value/Pendulum.ini");
+}
