@@ -56,6 +56,9 @@ for algo in sac acerac ppo acer; do
         check_kill_resume "$algo-pendulum" $steps --algo $algo --env Pendulum "${extra[@]}"
     fi
 done
+# ACERAC's noise-value critic variant: its W(s, u) network and optimiser are checkpointed too.
+check_kill_resume acerac-noise-value-pendulum 2000 --algo acerac --env Pendulum \
+    --critic noise-value --window-length 2 --learning-starts 300 --buffer-size 5000
 
 # SIGTERM: checkpoint written, exit 130, resumable.
 "$bin" train --algo random --env Pendulum --steps 100000000 --eval-every 100000 --checkpoint-every 0 \

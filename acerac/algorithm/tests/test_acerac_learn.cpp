@@ -24,7 +24,8 @@ TEST_CASE("ACERAC learns Pendulum (acerac train, median of 3 seeds)", "[acerac][
 TEST_CASE("ACERAC noise-value learns Pendulum (acerac train, median of 3 seeds)",
           "[acerac][noise-value][learn]") {
     // The later variant with its Pendulum settings (configs/noise-value/Pendulum.ini), the same
-    // budget and threshold as the paper's variant.
+    // budget and threshold as the paper's variant. That file uses window 4: with the authors'
+    // window 2 the finals at 12,000 steps were -193, -728, -628 on these seeds (median -628).
     acerac::testing::check_learns_pendulum("acerac", 12000, 3000, -400,
                                            "--config " ACERAC_SOURCE_DIR
                                            "/acerac/algorithm/configs/noise-value/Pendulum.ini");
