@@ -20,3 +20,11 @@ TEST_CASE("ACERAC learns Pendulum (acerac train, median of 3 seeds)", "[acerac][
     // A random policy scores about -1200, a swing-up policy -150..-250.
     acerac::testing::check_learns_pendulum("acerac", 12000, 3000, -400);
 }
+
+TEST_CASE("ACERAC noise-value learns Pendulum (acerac train, median of 3 seeds)",
+          "[acerac][noise-value][learn]") {
+    // The later variant with its Pendulum settings (configs/noise-value/Pendulum.ini), the same
+    // budget and threshold as the paper's variant. That file uses window 4: with the authors'
+    // window 2 the finals at 12,000 steps were -193, -728, -628 on these seeds (median -628).
+    acerac::testing::check_learns_pendulum("acerac", 12000, 3000, -400, "--config-set noise-value");
+}
