@@ -43,6 +43,16 @@ inline StepBatch copy_batch(const StepBatch& b) {
     return c;
 }
 
+// Every parameter of two networks bit-identical (torch::equal), e.g. after one- and two-thread
+// updates.
+inline bool same_parameters(const torch::nn::Module& a, const torch::nn::Module& b) {
+    const auto p = a.parameters(), q = b.parameters();
+    if (p.size() != q.size()) return false;
+    for (size_t i = 0; i < p.size(); ++i)
+        if (!torch::equal(p[i], q[i])) return false;
+    return true;
+}
+
 // One iteration of Trainer::run's loop; returns the explored actions.
 inline torch::Tensor loop_step(Agent& agent, VecEnv& env, Metrics* metrics = nullptr) {
     torch::Tensor a = agent.act(env.obs(), env.episode_start(), ActMode::kExplore).clone();

@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "acerac/algorithm/acerac_agent.h"
+#include "acerac/algorithm/window_sampler.h"
 #include "acerac/core/mlp.h"
+#include "tests/support/agent_harness.h"
 
 namespace acerac::algorithm::testing {
 
@@ -95,6 +97,21 @@ inline WindowBatch random_batch(acerac::Mlp& actor, int64_t batch, int64_t tau, 
     // Padding is garbage on purpose: it must not matter.
     w.reward.masked_fill_(w.valid == 0, 1e30);
     return w;
+}
+
+// The replay both critics' episode-flag tests use: episode A in rows 0-1, terminated at row 1;
+// episode B in rows 2-4, truncated at row 4 (obs dim 3). Returns the length-4 windows that start
+// at rows 0 and 3.
+inline Windows terminated_then_truncated(AceracAgent& agent) {
+    acerac::testing::feed(agent,
+                          {{1.f, false, false, true},
+                           {2.f, true, false, false},
+                           {3.f, false, false, true},
+                           {4.f, false, false, false},
+                           {5.f, false, true, false}},
+                          3);
+    return WindowSampler::windows_at(agent.replay(), torch::tensor({0, 3}),
+                                     torch::zeros({2}, torch::kInt64), 4);
 }
 
 }  // namespace acerac::algorithm::testing

@@ -396,15 +396,8 @@ TEST_CASE("ACERAC update on two threads gives exactly the one-thread result", "[
         }
     }
     REQUIRE(updates > 50);
-    auto same_parameters = [](acerac::Mlp& a, acerac::Mlp& b) {
-        auto p = a->parameters(), q = b->parameters();
-        for (size_t i = 0; i < p.size(); ++i) {
-            if (!torch::equal(p[i], q[i])) return false;
-        }
-        return true;
-    };
-    CHECK(same_parameters(serial.actor(), threaded.actor()));
-    CHECK(same_parameters(serial.critic(), threaded.critic()));
+    CHECK(acerac::testing::same_parameters(*serial.actor(), *threaded.actor()));
+    CHECK(acerac::testing::same_parameters(*serial.critic(), *threaded.critic()));
 }
 
 TEST_CASE(
@@ -417,15 +410,7 @@ TEST_CASE(
     auto made = make_agent<AceracAgent>(pendulum_context(1, 2), o);
     AceracAgent& agent = *made;
     // Episode A: rows 0-1, terminated at row 1. Episode B: rows 2-4, truncated at row 4.
-    acerac::testing::feed(agent,
-                          {{1.f, false, false, true},
-                           {2.f, true, false, false},
-                           {3.f, false, false, true},
-                           {4.f, false, false, false},
-                           {5.f, false, true, false}},
-                          3);
-    const auto windows = algo::WindowSampler::windows_at(agent.replay(), torch::tensor({0, 3}),
-                                                         torch::zeros({2}, torch::kInt64), 4);
+    const auto windows = algo::testing::terminated_then_truncated(agent);
     CHECK(windows.length[0].item<int64_t>() == 2);  // rows 0-1, stops after the termination
     CHECK(windows.length[1].item<int64_t>() == 2);  // rows 3-4, stops after the truncation
     CHECK_FALSE(windows.has_prev[0].item<bool>());  // row 0 starts its episode

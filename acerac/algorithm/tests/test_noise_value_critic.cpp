@@ -260,15 +260,7 @@ TEST_CASE(
     auto made = make_agent<AceracAgent>(acerac::testing::pendulum_context(1, 2), o);
     AceracAgent& agent = *made;
     // Episode A: rows 0-1, terminated at row 1. Episode B: rows 2-4, truncated at row 4.
-    acerac::testing::feed(agent,
-                          {{1.f, false, false, true},
-                           {2.f, true, false, false},
-                           {3.f, false, false, true},
-                           {4.f, false, false, false},
-                           {5.f, false, true, false}},
-                          3);
-    const auto windows = algo::WindowSampler::windows_at(agent.replay(), torch::tensor({0, 3}),
-                                                         torch::zeros({2}, torch::kInt64), 4);
+    const auto windows = algo::testing::terminated_then_truncated(agent);
     REQUIRE(windows.length[0].item<int64_t>() == 2);
     REQUIRE(windows.length[1].item<int64_t>() == 2);
     const auto batch = algo::gather_window_batch(agent.replay(), windows);

@@ -237,15 +237,8 @@ TEST_CASE("ACER update on two threads gives exactly the one-thread result", "[ac
         }
     }
     REQUIRE(updates > 50);
-    auto same_parameters = [](acerac::Mlp& a, acerac::Mlp& b) {
-        auto p = a->parameters(), q = b->parameters();
-        for (size_t i = 0; i < p.size(); ++i) {
-            if (!torch::equal(p[i], q[i])) return false;
-        }
-        return true;
-    };
-    CHECK(same_parameters(serial.actor(), threaded.actor()));
-    CHECK(same_parameters(serial.critic(), threaded.critic()));
+    CHECK(acerac::testing::same_parameters(*serial.actor(), *threaded.actor()));
+    CHECK(acerac::testing::same_parameters(*serial.critic(), *threaded.critic()));
     // The updates did move the actor (the equality above is not that of two idle agents).
     auto after = serial.actor()->parameters();
     bool moved = false;
