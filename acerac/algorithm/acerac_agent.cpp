@@ -275,6 +275,21 @@ double grad_norm(const std::vector<torch::Tensor>& params) {
     return std::sqrt(sq);
 }
 
+// The metrics both critics report alike: window shape, the actor's means against the action box,
+// and the gradient norms.
+void add_window_metrics(TensorMetrics& m, const WindowBatch& batch, const torch::Tensor& mean_now,
+                        double actor_grad, double critic_grad) {
+    const auto valid = batch.valid;
+    const auto n_valid = valid.sum();
+    m.add("train/window_length", valid.sum(1).mean());
+    m.add("train/has_prev", batch.has_prev.mean());
+    m.add("train/actor_mean_abs", (mean_now.abs().mean(2) * valid).sum() / n_valid);
+    m.add("train/actor_out_of_bounds",
+          ((mean_now.abs() > 1.0).to(valid.scalar_type()).mean(2) * valid).sum() / n_valid);
+    m.add("grad/actor_norm", actor_grad);
+    m.add("grad/critic_norm", critic_grad);
+}
+
 }  // namespace
 
 Metrics AceracAgent::gradient_step() {
@@ -334,13 +349,7 @@ Metrics AceracAgent::gradient_step() {
     m.add("train/psi_saturated", fraction(losses.psi > 0.99 * options_.b()));
     m.add("train/log_ratio_mean", losses.log_ratio.sum() / n_valid);
     m.add("train/log_ratio_abs_mean", losses.log_ratio.abs().sum() / n_valid);
-    m.add("train/window_length", valid.sum(1).mean());
-    m.add("train/has_prev", batch.has_prev.mean());
-    m.add("train/actor_mean_abs", (losses.mean_now.abs().mean(2) * valid).sum() / n_valid);
-    m.add("train/actor_out_of_bounds",
-          ((losses.mean_now.abs() > 1.0).to(valid.scalar_type()).mean(2) * valid).sum() / n_valid);
-    m.add("grad/actor_norm", actor_grad);
-    m.add("grad/critic_norm", critic_grad);
+    add_window_metrics(m, batch, losses.mean_now, actor_grad, critic_grad);
     return m.read();
 }
 
@@ -404,14 +413,7 @@ Metrics AceracAgent::noise_value_gradient_step(const WindowBatch& batch,
     m.add("train/psi_saturated", (losses.psi > 0.99 * options_.b()).to(valid.scalar_type()).mean());
     m.add("train/log_ratio_mean", losses.log_ratio.mean());
     m.add("train/log_ratio_abs_mean", losses.log_ratio.abs().mean());
-    m.add("train/window_length", valid.sum(1).mean());
-    m.add("train/has_prev", batch.has_prev.mean());
-    const auto n_valid = valid.sum();
-    m.add("train/actor_mean_abs", (losses.mean_now.abs().mean(2) * valid).sum() / n_valid);
-    m.add("train/actor_out_of_bounds",
-          ((losses.mean_now.abs() > 1.0).to(valid.scalar_type()).mean(2) * valid).sum() / n_valid);
-    m.add("grad/actor_norm", actor_grad);
-    m.add("grad/critic_norm", critic_grad);
+    add_window_metrics(m, batch, losses.mean_now, actor_grad, critic_grad);
     return m.read();
 }
 
