@@ -267,18 +267,10 @@ AceracLosses acerac_losses(Mlp& actor, Mlp& critic, const WindowBatch& w,
 
 namespace {
 
-double grad_norm(const std::vector<torch::Tensor>& params) {
-    double sq = 0;
-    for (const auto& p : params) {
-        if (p.grad().defined()) sq += p.grad().pow(2).sum().item<double>();
-    }
-    return std::sqrt(sq);
-}
-
 // The metrics both critics report alike: window shape, the actor's means against the action box,
 // and the gradient norms.
 void add_window_metrics(TensorMetrics& m, const WindowBatch& batch, const torch::Tensor& mean_now,
-                        double actor_grad, double critic_grad) {
+                        const torch::Tensor& actor_grad, const torch::Tensor& critic_grad) {
     const auto valid = batch.valid;
     const auto n_valid = valid.sum();
     m.add("train/window_length", valid.sum(1).mean());
@@ -311,17 +303,17 @@ Metrics AceracAgent::gradient_step() {
         }
     });
     AceracLosses losses = combine_terms(actor_half, critic_half, batch, constants);
-    double actor_grad = 0, critic_grad = 0;
+    torch::Tensor actor_grad, critic_grad;
     update_pool_->parallel_for(2, [&](int half) {
         if (half == 0) {
             actor_optimizer_->zero_grad();
             losses.actor.backward();
-            actor_grad = grad_norm(actor_->parameters());
+            actor_grad = gradient_norm(actor_->parameters());
             actor_optimizer_->step();
         } else {
             critic_optimizer_->zero_grad();
             losses.critic.backward();
-            critic_grad = grad_norm(critic_->parameters());
+            critic_grad = gradient_norm(critic_->parameters());
             critic_optimizer_->step();
         }
     });
@@ -373,17 +365,17 @@ Metrics AceracAgent::noise_value_gradient_step(const WindowBatch& batch,
     });
     NoiseValueLosses losses =
         combine_noise_value_terms(actor_half, bootstrap, critic_half, batch, constants);
-    double actor_grad = 0, critic_grad = 0;
+    torch::Tensor actor_grad, critic_grad;
     const auto actor_params = actor_->parameters();
     update_pool_->parallel_for(2, [&](int half) {
         if (half == 0) {
             actor_optimizer_->zero_grad();
             losses.actor.backward({}, c10::nullopt, false, at::TensorList(actor_params));
-            actor_grad = grad_norm(actor_params);
+            actor_grad = gradient_norm(actor_params);
         } else {
             critic_optimizer_->zero_grad();
             losses.critic.backward();
-            critic_grad = grad_norm(critic_->parameters());
+            critic_grad = gradient_norm(critic_->parameters());
         }
     });
     update_pool_->parallel_for(2, [&](int half) {

@@ -40,6 +40,15 @@ Metrics TensorMetrics::read() const {
     return out;
 }
 
+torch::Tensor gradient_norm(const std::vector<torch::Tensor>& params) {
+    torch::NoGradGuard no_grad;
+    torch::Tensor squares = torch::zeros({}, torch::kFloat64);
+    for (const auto& p : params) {
+        if (p.grad().defined()) squares += p.grad().pow(2).sum().to(torch::kFloat64);
+    }
+    return squares.sqrt();
+}
+
 void MetricsMean::add(const Metrics& step) {
     if (count_ == 0) {
         sum_ = step;

@@ -33,6 +33,11 @@ class TensorMetrics {
     std::vector<std::pair<size_t, double>> plain_;  // (position, value) of the doubles
 };
 
+// The global L2 norm of the parameters' gradients (a parameter without one counts as zero), as a
+// 0-d float64 tensor for TensorMetrics. Every agent reports its networks' norms as
+// `grad/<network>_norm`, so the trainer's finite check stops at a non-finite gradient by name.
+torch::Tensor gradient_norm(const std::vector<torch::Tensor>& params);
+
 // The mean of the metrics of several gradient steps; every step must report the same names.
 class MetricsMean {
   public:

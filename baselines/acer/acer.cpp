@@ -207,7 +207,7 @@ Metrics AcerAgent::gradient_step() {
     const torch::Tensor obs0 = replay().field("obs").index({start.row, start.env});
     const torch::Tensor action0 = replay().field("action").index({start.row, start.env});
 
-    torch::Tensor mean0, actor_loss, v0, critic_loss;
+    torch::Tensor mean0, actor_loss, v0, critic_loss, actor_grad, critic_grad;
     update_pool_->parallel_for(2, [&](int half) {
         if (half == 0) {
             // Actor: -log pi(a_0|s_0) d + the bound penalty on A(s_0).
@@ -218,6 +218,7 @@ Metrics AcerAgent::gradient_step() {
             actor_optimizer_->zero_grad();
             actor_loss.backward();
             actor_optimizer_->step();
+            actor_grad = gradient_norm(actor_->parameters());
         } else {
             // Critic: -V(s_0) d, a semi-gradient step towards the weighted multi-step target.
             v0 = critic_->forward(obs0).squeeze(1);
@@ -225,6 +226,7 @@ Metrics AcerAgent::gradient_step() {
             critic_optimizer_->zero_grad();
             critic_loss.backward();
             critic_optimizer_->step();
+            critic_grad = gradient_norm(critic_->parameters());
         }
     });
 
@@ -237,6 +239,8 @@ Metrics AcerAgent::gradient_step() {
     out.add("train/weight_first_mean", t.weights.select(1, 0).mean());
     // Mean |A(s)|: above 1 the env's clipping hides the policy's drift from the return.
     out.add("train/policy_mean_abs", mean0.detach().abs().mean());
+    out.add("grad/actor_norm", actor_grad);
+    out.add("grad/critic_norm", critic_grad);
     return out.read();
 }
 

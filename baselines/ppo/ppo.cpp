@@ -266,7 +266,7 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
     const double kl_coeff = kl_coeff_;  // this update's coefficient (adapted after it)
 
     double policy_loss_sum = 0, value_loss_sum = 0, clip_frac_sum = 0, mean_abs_sum = 0,
-           last_kl = 0, epoch_kl_sum = 0;
+           grad_norm_sum = 0, last_kl = 0, epoch_kl_sum = 0;
     int64_t minibatches = 0, epoch_minibatches = 0;
     bool stopped = false;
     for (int64_t epoch = 0; epoch < options_.epochs() && !stopped; ++epoch) {
@@ -307,6 +307,8 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
             }
             optimizer_->zero_grad();
             loss.backward();
+            // Before clipping: a non-finite gradient shows here by name (docs/training.md).
+            grad_norm_sum += gradient_norm(optimizer_->param_groups()[0].params()).item<double>();
             if (options_.max_grad_norm() > 0) {
                 torch::nn::utils::clip_grad_norm_(optimizer_->param_groups()[0].params(),
                                                   options_.max_grad_norm());
@@ -353,6 +355,7 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
     }
     // Mean |A(s)| over the minibatches: above 1 the env's clipping hides the policy's drift.
     m.add("train/policy_mean_abs", mean_abs_sum / n);
+    m.add("grad/total_norm", grad_norm_sum / n);  // one optimiser over policy and value
     m.add("train/explained_variance",
           var_returns > 0 ? 1.0 - (returns - old_values).var().item<double>() / var_returns : 0.0);
     return m;

@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <future>
 #include <stdexcept>
 
 #include "acerac/core/archive.h"
@@ -39,6 +40,10 @@ void SacOptions::validate() const {
     for (int64_t h : hidden_) require_at_least("hidden", h, 1);
     if (activation_ != "relu" && activation_ != "tanh") {
         bad_flag("activation", "'" + activation_ + "'", "must be relu or tanh");
+    }
+    if (update_order_ != "critics-first" && update_order_ != "simultaneous") {
+        bad_flag("update_order", "'" + update_order_ + "'",
+                 "must be critics-first or simultaneous");
     }
     if (!std::isfinite(target_entropy_per_dim_)) {
         bad_flag("target_entropy_per_dim", format_double(target_entropy_per_dim_),
@@ -136,7 +141,9 @@ SacAgent::SacAgent(const AgentContext& context, const SacOptions& options)
       options_(options),
       target_entropy_(options.target_entropy_per_dim() * context.spec.act_dim),
       noise_(make_noise(options_.noise(), num_envs(), act_dim(), context.spec.control_dt,
-                        context.spec.max_episode_steps, exploration_rng())) {
+                        context.spec.max_episode_steps, exploration_rng())),
+      update_pool_(std::make_unique<ThreadPool>(
+          options_.simultaneous() ? std::min(context.update_threads, 2) : 1)) {
     actor_ = Actor(obs_dim(), act_dim(), options_);
     q1_ = QNetwork(obs_dim(), act_dim(), options_);
     q2_ = QNetwork(obs_dim(), act_dim(), options_);
@@ -186,58 +193,102 @@ torch::Tensor SacAgent::act(const torch::Tensor& obs, const torch::Tensor& episo
 torch::Tensor SacAgent::critic_target(const torch::Tensor& reward, const torch::Tensor& next_obs,
                                       const torch::Tensor& terminated,
                                       torch::Generator& generator) {
+    Minibatch batch;
+    batch.reward = reward;
+    batch.next_obs = next_obs;
+    batch.terminated = terminated;
+    batch.next_noise = torch::randn({next_obs.size(0), act_dim()}, generator, torch::kFloat32);
+    return critic_target(batch);
+}
+
+torch::Tensor SacAgent::critic_target(const Minibatch& batch) {
     torch::NoGradGuard no_grad;
-    auto [mean, log_std] = actor_->forward(next_obs);
-    torch::Tensor noise = torch::randn(mean.sizes(), generator, torch::kFloat32);
-    SquashedSample next = squashed_gaussian_sample(mean, log_std, noise);
+    auto [mean, log_std] = actor_->forward(batch.next_obs);
+    SquashedSample next = squashed_gaussian_sample(mean, log_std, batch.next_noise);
     // RLlib's no_done_at_end stored every step as not done: the target bootstraps everywhere.
-    const torch::Tensor done =
-        options_.bootstrap_at_termination() ? torch::zeros_like(terminated) : terminated;
-    return soft_q_target(reward, done, q1_target_->forward(next_obs, next.action),
-                         q2_target_->forward(next_obs, next.action), next.log_prob, alpha(),
+    const torch::Tensor done = options_.bootstrap_at_termination()
+                                   ? torch::zeros_like(batch.terminated)
+                                   : batch.terminated;
+    return soft_q_target(batch.reward, done, q1_target_->forward(batch.next_obs, next.action),
+                         q2_target_->forward(batch.next_obs, next.action), next.log_prob, alpha(),
                          options_.gamma(), options_.reward_scale());
 }
 
-Metrics SacAgent::gradient_step() {
-    const ReplayIndex index =
-        UniformSampler::sample(replay(), off_policy_options().batch_size(), sampling_rng());
-    auto gather = [&](const char* name) { return UniformSampler::gather(replay(), name, index); };
-    const torch::Tensor obs = gather("obs"), action = gather("action");
-    const torch::Tensor terminated = gather("terminated").to(torch::kFloat32);
-    const double alpha = this->alpha();
-
-    // Critics (eq. 5): regress both Q's on the soft target built from the target critics.
-    const torch::Tensor target =
-        critic_target(gather("reward"), gather("next_obs"), terminated, sampling_rng());
-    torch::Tensor q1 = q1_->forward(obs, action);
-    torch::Tensor q2 = q2_->forward(obs, action);
-    torch::Tensor q_loss = 0.5 * (q1 - target).pow(2).mean() + 0.5 * (q2 - target).pow(2).mean();
+// Critics (eq. 5): regress both Q's on the soft target built from the target critics.
+SacAgent::CriticResult SacAgent::critic_half(const Minibatch& batch, const torch::Tensor& target,
+                                             const std::function<void()>& before_step) {
+    torch::Tensor q1 = q1_->forward(batch.obs, batch.action);
+    torch::Tensor q2 = q2_->forward(batch.obs, batch.action);
+    torch::Tensor loss = 0.5 * (q1 - target).pow(2).mean() + 0.5 * (q2 - target).pow(2).mean();
     q_optimizer_->zero_grad();
-    q_loss.backward();
+    loss.backward();
+    before_step();
     q_optimizer_->step();
+    return {loss, q1, gradient_norm(q_optimizer_->param_groups()[0].params())};
+}
 
-    // Actor (eq. 7) through the freshly updated critics. The critics' parameters are frozen for
-    // this pass so the backward computes only what the actor needs.
-    for (auto* q : {&q1_, &q2_})
-        for (auto& p : (*q)->parameters()) p.set_requires_grad(false);
-    auto [mean, log_std] = actor_->forward(obs);
-    torch::Tensor noise = torch::randn(mean.sizes(), sampling_rng(), torch::kFloat32);
-    SquashedSample pi = squashed_gaussian_sample(mean, log_std, noise);
-    torch::Tensor pi_loss =
-        actor_loss(pi.log_prob, q1_->forward(obs, pi.action), q2_->forward(obs, pi.action), alpha);
+// Actor (eq. 7) through the critics as they are now, then the temperature (eq. 18) on the same
+// samples' log-probabilities. The backward reaches only the actor's parameters (`inputs`): the
+// critics' gradients are neither computed nor touched, which is what lets the critic half
+// accumulate its own at the same time.
+SacAgent::ActorResult SacAgent::actor_half(const Minibatch& batch, double alpha,
+                                           const std::function<void()>& after_backward) {
+    auto [mean, log_std] = actor_->forward(batch.obs);
+    SquashedSample pi = squashed_gaussian_sample(mean, log_std, batch.pi_noise);
+    torch::Tensor loss = actor_loss(pi.log_prob, q1_->forward(batch.obs, pi.action),
+                                    q2_->forward(batch.obs, pi.action), alpha);
     actor_optimizer_->zero_grad();
-    pi_loss.backward();
+    loss.backward({}, c10::nullopt, false, actor_->parameters());
+    after_backward();
     actor_optimizer_->step();
-    for (auto* q : {&q1_, &q2_})
-        for (auto& p : (*q)->parameters()) p.set_requires_grad(true);
+    torch::Tensor grad_norm = gradient_norm(actor_->parameters());
 
-    // Temperature (eq. 18) on the same samples' log-probabilities.
     torch::Tensor a_loss = torch::zeros({});
     if (options_.auto_alpha()) {
         a_loss = alpha_loss(log_alpha_, pi.log_prob, target_entropy_);
         alpha_optimizer_->zero_grad();
         a_loss.backward();
         alpha_optimizer_->step();
+    }
+    return {loss, pi.log_prob, a_loss, grad_norm};
+}
+
+Metrics SacAgent::gradient_step() {
+    const ReplayIndex index =
+        UniformSampler::sample(replay(), off_policy_options().batch_size(), sampling_rng());
+    auto gather = [&](const char* name) { return UniformSampler::gather(replay(), name, index); };
+    Minibatch batch;
+    batch.obs = gather("obs");
+    batch.action = gather("action");
+    batch.reward = gather("reward");
+    batch.next_obs = gather("next_obs");
+    batch.terminated = gather("terminated").to(torch::kFloat32);
+    // Both draws before any network runs, so the two halves never share the stream.
+    const std::vector<int64_t> shape{batch.obs.size(0), act_dim()};
+    batch.next_noise = torch::randn(shape, sampling_rng(), torch::kFloat32);
+    batch.pi_noise = torch::randn(shape, sampling_rng(), torch::kFloat32);
+    const double alpha = this->alpha();
+    const torch::Tensor target = critic_target(batch);
+
+    CriticResult critic;
+    ActorResult actor;
+    if (!options_.simultaneous()) {
+        critic = critic_half(batch, target, [] {});
+        actor = actor_half(batch, alpha, [] {});
+    } else {
+        // The actor's backward reads the critics' weights, so their Adam step waits for it. The
+        // actor half is item 0: with one update thread it runs first and nothing waits.
+        std::promise<void> actor_backward_done;
+        std::shared_future<void> critics_free = actor_backward_done.get_future().share();
+        update_pool_->parallel_for(2, [&](int half) {
+            if (half == 0) {
+                // A throw before the signal breaks the promise, which wakes the critic half.
+                std::promise<void> signal = std::move(actor_backward_done);
+                actor = actor_half(batch, alpha, [&] { signal.set_value(); });
+            } else {
+                critic = critic_half(batch, target, [&] { critics_free.get(); });
+            }
+        });
     }
 
     // Targets follow the online critics by Polyak averaging (this step counted from 1).
@@ -247,12 +298,14 @@ Metrics SacAgent::gradient_step() {
     }
 
     TensorMetrics m;
-    m.add("loss/critic", q_loss);
-    m.add("loss/actor", pi_loss);
-    m.add("loss/alpha", a_loss);
+    m.add("loss/critic", critic.loss);
+    m.add("loss/actor", actor.loss);
+    m.add("loss/alpha", actor.alpha_loss);
     m.add("train/alpha", alpha);
-    m.add("train/q_mean", q1.mean());
-    m.add("train/entropy", -pi.log_prob.mean());
+    m.add("train/q_mean", critic.q1.mean());
+    m.add("train/entropy", -actor.log_prob.mean());
+    m.add("grad/actor_norm", actor.grad_norm);
+    m.add("grad/critic_norm", critic.grad_norm);
     return m.read();
 }
 

@@ -10,6 +10,7 @@
 #include <torch/optim/adam.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "acerac/core/mlp.h"
 #include "acerac/core/noise/noise.h"
 #include "acerac/core/off_policy.h"
+#include "acerac/core/thread_pool.h"
 
 namespace acerac::sac {
 
@@ -40,6 +42,10 @@ struct SacOptions {
     // Bootstrap also after terminations, as RLlib's no_done_at_end did in the paper's SAC runs
     // (Ant, HalfCheetah, Walker2D); off, only truncations bootstrap (docs/glossary.md).
     TORCH_ARG(bool, bootstrap_at_termination) = false;
+    // critics-first (SB3, CleanRL): the actor's loss reads the critics this step just updated.
+    // simultaneous (RLlib, Haarnoja's TF code): all three losses from the step's starting
+    // parameters, so with --update-threads 2 the actor and the critics update on two threads.
+    TORCH_ARG(std::string, update_order) = "critics-first";
     // The ε of the reparameterised action at acting time (white: the paper's SAC). Unit variance:
     // the policy's learned std scales it. As pink-noise-rl, the update keeps white ε and white
     // log-probabilities (docs/noise.md#sac).
@@ -81,9 +87,15 @@ struct SacOptions {
           "bootstrap the Q target after terminated steps too, as if none ended the MDP (RLlib's "
           "no_done_at_end in the paper's SAC runs; default false: terminations do not bootstrap)",
           T::kNone);
+        f("update_order", update_order_,
+          "critics-first (SB3, CleanRL: the actor's loss reads the critics just updated) or "
+          "simultaneous (RLlib, Haarnoja's code: every loss from the step's starting parameters; "
+          "only this order uses --update-threads 2, actor beside critics)",
+          T::kNone);
         noise_.for_each_field(f);
     }
     void validate() const;
+    bool simultaneous() const { return update_order_ == "simultaneous"; }
 };
 
 // A tanh-squashed Gaussian sample a = tanh(u), u = mean + exp(log_std) * noise, with its
@@ -164,6 +176,25 @@ class SacAgent : public OffPolicyAgent {
                                 const torch::Tensor& terminated, torch::Generator& generator);
 
   private:
+    // One step's minibatch and the standard normal draws of its two reparameterised samples.
+    struct Minibatch {
+        torch::Tensor obs, action, reward, next_obs, terminated;
+        torch::Tensor next_noise;  // ε of a' ~ pi(.|s') in the target
+        torch::Tensor pi_noise;    // ε of a ~ pi(.|s) in the actor's loss
+    };
+    struct CriticResult {
+        torch::Tensor loss, q1, grad_norm;
+    };
+    struct ActorResult {
+        torch::Tensor loss, log_prob, alpha_loss, grad_norm;
+    };
+    torch::Tensor critic_target(const Minibatch& batch);
+    // Each half ends with its Adam step; `before_step` runs between its backward and its step.
+    CriticResult critic_half(const Minibatch& batch, const torch::Tensor& target,
+                             const std::function<void()>& before_step);
+    ActorResult actor_half(const Minibatch& batch, double alpha,
+                           const std::function<void()>& after_backward);
+
     Metrics gradient_step() override;
     void learner_state(StateArchive& state) override;
 
@@ -174,7 +205,8 @@ class SacAgent : public OffPolicyAgent {
     QNetwork q1_{nullptr}, q2_{nullptr}, q1_target_{nullptr}, q2_target_{nullptr};
     torch::Tensor log_alpha_;
     std::unique_ptr<torch::optim::Adam> actor_optimizer_, q_optimizer_, alpha_optimizer_;
-    std::unique_ptr<NoiseProcess> noise_;  // acting-time ε, from the exploration stream
+    std::unique_ptr<NoiseProcess> noise_;      // acting-time ε, from the exploration stream
+    std::unique_ptr<ThreadPool> update_pool_;  // actor and critics of a simultaneous step
 };
 
 }  // namespace acerac::sac

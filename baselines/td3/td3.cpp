@@ -83,6 +83,7 @@ Td3Agent::Td3Agent(const AgentContext& context, const Td3Options& options)
     for (auto& p : q2_->parameters()) critic_params.push_back(p);
     critic_optimizer_ = std::make_unique<torch::optim::Adam>(critic_params, adam);
     last_actor_loss_ = torch::zeros({});
+    last_actor_grad_ = torch::zeros({}, torch::kFloat64);
 }
 
 // theta' <- tau * theta + (1 - tau) * theta' for the actor and both critics (Algorithm 1).
@@ -161,6 +162,7 @@ Metrics Td3Agent::gradient_step() {
     critic_optimizer_->zero_grad();
     critic_loss.backward();
     critic_optimizer_->step();
+    const torch::Tensor critic_grad = gradient_norm(critic_optimizer_->param_groups()[0].params());
 
     // Delayed policy updates (section 5.2): with this step counted from 1, every policy_delay-th
     // step moves the actor along the deterministic policy gradient of Q1 (eq. (1)), then every
@@ -173,6 +175,7 @@ Metrics Td3Agent::gradient_step() {
         actor_optimizer_->step();
         for (auto& p : q1_->parameters()) p.set_requires_grad(true);
         last_actor_loss_ = actor_loss.detach();
+        last_actor_grad_ = gradient_norm(actor_->parameters());
         polyak_update(options_.tau());
     }
 
@@ -181,6 +184,8 @@ Metrics Td3Agent::gradient_step() {
     m.add("loss/actor", last_actor_loss_);
     m.add("train/q_mean", q1.mean());
     m.add("train/target_mean", y.mean());
+    m.add("grad/actor_norm", last_actor_grad_);  // of the last delayed actor step
+    m.add("grad/critic_norm", critic_grad);
     return m.read();
 }
 
@@ -198,6 +203,9 @@ void Td3Agent::learner_state(StateArchive& state) {
     state.optimizer("optimizer/actor", *actor_optimizer_);
     state.optimizer("optimizer/critic", *critic_optimizer_);
     state.tensor("last_actor_loss", last_actor_loss_);
+    // Absent from checkpoints written before TD3 reported it: then 0 until the next actor step.
+    state.optional_tensor("last_actor_grad_norm", last_actor_grad_);
+    if (!last_actor_grad_.defined()) last_actor_grad_ = torch::zeros({}, torch::kFloat64);
     state.part("noise/", *noise_);
 }
 

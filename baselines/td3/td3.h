@@ -107,6 +107,7 @@ class Td3Agent : public OffPolicyAgent {
     std::vector<torch::Tensor> online_params_, target_params_;  // paired for Polyak averaging
     std::unique_ptr<torch::optim::Adam> actor_optimizer_, critic_optimizer_;
     torch::Tensor last_actor_loss_;        // reported on the steps between policy updates
+    torch::Tensor last_actor_grad_;        // its gradient norm, likewise
     std::unique_ptr<NoiseProcess> noise_;  // exploration, from the exploration stream
 };
 

@@ -6,7 +6,9 @@
 //     minibatch (SAC: actor and both critics), so "update = N units" says how much work beyond
 //     the unavoidable passes the update does;
 //   - end-to-end env steps/s on the real Ant env (act, step, store, update on the agent's cadence).
-// ACERAC and ACER are measured with 1 and 2 update threads (actor and critic halves in parallel).
+// ACERAC and ACER are measured with 1 and 2 update threads (actor and critic halves in parallel),
+// SAC in its default critics-first order and, as "sac-sim", in the simultaneous order (RLlib's)
+// that its two update threads need.
 // Usage: update_bench [iterations=100] [ant_steps=300] [agents...]
 #include <malloc.h>
 #include <time.h>
@@ -18,6 +20,7 @@
 #include <cstdlib>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "acerac/core/agent.h"
@@ -182,10 +185,33 @@ acerac::EnvSpec ant_dims() {
     return spec;
 }
 
-std::unique_ptr<acerac::Agent> make_agent(const std::string& algo, const acerac::EnvSpec& spec,
+// Sets one string option of a factory by its field name (the bench's variants of an agent).
+class StringOption : public acerac::OptionVisitor {
+  public:
+    StringOption(std::string name, std::string value)
+        : name_(std::move(name)), value_(std::move(value)) {}
+    void field(const acerac::FieldInfo&, double&) override {}
+    void field(const acerac::FieldInfo&, int64_t&) override {}
+    void field(const acerac::FieldInfo&, bool&) override {}
+    void field(const acerac::FieldInfo& info, std::string& v) override {
+        if (info.name == name_) v = value_;
+    }
+    void field(const acerac::FieldInfo&, std::vector<int64_t>&) override {}
+
+  private:
+    std::string name_, value_;
+};
+
+// `label` is an agent name, or "sac-sim": SAC with --update-order simultaneous.
+std::unique_ptr<acerac::Agent> make_agent(const std::string& label, const acerac::EnvSpec& spec,
                                           int update_threads) {
     torch::manual_seed(0);
-    auto factory = acerac::agent_registry().get(algo).make_factory();
+    const bool sac_sim = label == "sac-sim";
+    auto factory = acerac::agent_registry().get(sac_sim ? "sac" : label).make_factory();
+    if (sac_sim) {
+        StringOption order("update_order", "simultaneous");
+        factory->visit(order);
+    }
     return factory->make({spec, 1, 0, update_threads});
 }
 
@@ -265,7 +291,7 @@ int main(int argc, char** argv) {
     const int64_t ant_steps = argc > 2 ? std::atoll(argv[2]) : 300;
     std::vector<std::string> algos;
     for (int i = 3; i < argc; ++i) algos.push_back(argv[i]);
-    if (algos.empty()) algos = {"acerac", "sac", "ppo", "acer"};
+    if (algos.empty()) algos = {"acerac", "sac", "sac-sim", "ppo", "acer"};
     if (iterations < 1 || ant_steps < 0) {
         std::fprintf(stderr, "usage: update_bench [iterations >= 1] [ant_steps >= 0] [agents]\n");
         return 2;
@@ -276,6 +302,8 @@ int main(int argc, char** argv) {
     const std::map<std::string, AgentPlan> plans = {
         {"acerac", {{{{kObs, kAct}, {kObs, 1}}, 256, "tanh"}, acerac_gemms}},
         {"sac", {{{{kObs, 2 * kAct}, {kObs + kAct, 1}, {kObs + kAct, 1}}, 256, "relu"}, sac_gemms}},
+        {"sac-sim",
+         {{{{kObs, 2 * kAct}, {kObs + kAct, 1}, {kObs + kAct, 1}}, 256, "relu"}, sac_gemms}},
         {"ppo", {{{{kObs, kAct}, {kObs, 1}}, 64, "tanh"}, ppo_gemms}},
         {"acer", {{{{kObs, kAct}, {kObs, 1}}, 256, "tanh"}, acer_gemms}},
     };
@@ -292,7 +320,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "update_bench: unknown agent '%s'\n", algo.c_str());
             return 2;
         }
-        const bool two_halves = algo == "acerac" || algo == "acer";
+        const bool two_halves = algo == "acerac" || algo == "acer" || algo == "sac-sim";
         for (int threads : two_halves ? std::vector<int>{1, 2} : std::vector<int>{1}) {
             at::set_num_threads(1);
             acerac::set_blas_threads(1);  // one BLAS thread per stream of work

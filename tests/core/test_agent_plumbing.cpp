@@ -4,11 +4,13 @@
 #include <torch/torch.h>
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "acerac/core/agent.h"
 #include "acerac/core/env_registry.h"
@@ -210,4 +212,62 @@ TEST_CASE("metrics: the mean over steps by name, one read of named tensors", "[m
     other.add("train/b", 1);
     other.add("grad/c", 1);
     CHECK_THROWS_AS(mean.add(other), std::logic_error);
+}
+
+TEST_CASE("gradient_norm is the L2 norm of all the gradients together", "[metrics]") {
+    torch::nn::Linear a(3, 2), b(2, 1), unused(4, 4);
+    const torch::Tensor x = torch::randn({5, 3});
+    b->forward(a->forward(x)).pow(2).sum().backward();
+    std::vector<torch::Tensor> params = a->parameters();
+    for (const auto& p : b->parameters()) params.push_back(p);
+    for (const auto& p : unused->parameters()) params.push_back(p);  // no gradient: counts 0
+    double squares = 0;
+    for (const auto& p : params) {
+        if (!p.grad().defined()) continue;
+        const torch::Tensor g = p.grad().to(torch::kFloat64).flatten();
+        for (int64_t i = 0; i < g.numel(); ++i)
+            squares += g[i].item<double>() * g[i].item<double>();
+    }
+    REQUIRE(squares > 0);
+    const torch::Tensor norm = acerac::gradient_norm(params);
+    CHECK(norm.dim() == 0);
+    CHECK(norm.item<double>() == Approx(std::sqrt(squares)).epsilon(1e-6));
+    a->weight.mutable_grad()[0][1] = std::nanf("");
+    CHECK(std::isnan(acerac::gradient_norm(params).item<double>()));
+}
+
+TEST_CASE("every learning agent reports finite, positive gradient norms as grad/ metrics",
+          "[registry][metrics]") {
+    // The trainer's finite check reads every metric by name, so a non-finite gradient stops a
+    // run as `non-finite grad/<network>_norm ... at step N` (docs/training.md#non-finite-numbers).
+    for (const auto& name : acerac::agent_registry().names()) {
+        INFO(name);
+        auto agent =
+            acerac::agent_registry().get(name).make_factory()->make(pendulum_context(1, 3));
+        if (!dynamic_cast<acerac::LearningAgent*>(agent.get())) continue;
+        auto env = acerac::make_vec_env("Pendulum", {}, 1, 1);
+        env->reset(3);
+        std::vector<acerac::Metrics> updates;
+        for (int t = 0; t < 40000 && updates.size() < 3; ++t) {
+            torch::Tensor a =
+                agent->act(env->obs(), env->episode_start(), acerac::ActMode::kExplore);
+            agent->observe(env->step(a.clone()));
+            if (agent->ready_to_update()) updates.push_back(agent->update());
+        }
+        REQUIRE(updates.size() == 3);
+        for (size_t u = 0; u < updates.size(); ++u) {
+            int norms = 0;
+            for (const auto& [metric, value] : updates[u].values) {
+                if (metric.rfind("grad/", 0) != 0) continue;
+                INFO(metric << " in update " << u);
+                ++norms;
+                CHECK(std::isfinite(value));
+                // TD3's delayed actor reports its last step's norm: 0 before its first.
+                if (u == updates.size() - 1) CHECK(value > 0);
+                CHECK(metric.size() > 10);
+                CHECK(metric.substr(metric.size() - 5) == "_norm");
+            }
+            CHECK(norms >= 1);
+        }
+    }
 }

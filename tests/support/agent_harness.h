@@ -6,7 +6,9 @@
 #include <torch/torch.h>
 
 #include <catch2/catch.hpp>
+#include <memory>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "acerac/core/agent.h"
@@ -62,6 +64,39 @@ inline torch::Tensor loop_step(Agent& agent, VecEnv& env, Metrics* metrics = nul
         if (metrics) *metrics = m;
     }
     return a;
+}
+
+// An agent built with update_threads 1 and one with 2, driven through the same Pendulum steps
+// (2 envs): every explored action and every update's metrics must agree bit for bit, over more
+// than `min_updates` updates. Returns both, {one thread, two threads}, for the caller to compare
+// their networks.
+template <typename AgentT, typename Options>
+std::pair<std::unique_ptr<AgentT>, std::unique_ptr<AgentT>> check_threads_identical(
+    const Options& options, int steps = 120, int min_updates = 50) {
+    AgentContext one = pendulum_context(2, 5), two = one;
+    two.update_threads = 2;
+    auto serial = make_agent<AgentT>(one, options), threaded = make_agent<AgentT>(two, options);
+    auto env = pendulum(2, 3);
+    int updates = 0;
+    for (int t = 0; t < steps; ++t) {
+        torch::Tensor obs = env->obs().clone(), start = env->episode_start().clone();
+        torch::Tensor action = serial->act(obs, start, ActMode::kExplore).clone();
+        REQUIRE(torch::equal(action, threaded->act(obs, start, ActMode::kExplore)));
+        const StepBatch& batch = env->step(action);
+        serial->observe(batch);
+        threaded->observe(batch);
+        REQUIRE(serial->ready_to_update() == threaded->ready_to_update());
+        if (!serial->ready_to_update()) continue;
+        Metrics m1 = serial->update(), m2 = threaded->update();
+        ++updates;
+        REQUIRE(m1.values.size() == m2.values.size());
+        for (size_t i = 0; i < m1.values.size(); ++i) {
+            INFO(m1.values[i].first);
+            REQUIRE(m1.values[i] == m2.values[i]);
+        }
+    }
+    REQUIRE(updates > min_updates);
+    return {std::move(serial), std::move(threaded)};
 }
 
 // Serialises `from` and loads it into `to` through a byte stream, as a checkpoint file would.

@@ -370,34 +370,9 @@ TEST_CASE("ACERAC update on two threads gives exactly the one-thread result", "[
     // compute may depend on it (no shared state, no order effect).
     AceracOptions o;
     o.hidden({64, 64}).off_policy().buffer_size(600).batch_size(64).learning_starts(50);
-    auto ctx1 = pendulum_context(2, 5), ctx2 = pendulum_context(2, 5);
-    ctx2.update_threads = 2;
-    auto made_serial = make_agent<AceracAgent>(ctx1, o);
-    auto made_threaded = make_agent<AceracAgent>(ctx2, o);
-    AceracAgent &serial = *made_serial, &threaded = *made_threaded;
-    auto env = acerac::make_vec_env("Pendulum", acerac::EnvOptions{}, 2, 1);
-    env->reset(3);
-    int updates = 0;
-    for (int t = 0; t < 120; ++t) {
-        auto obs = env->obs().clone();
-        auto start = env->episode_start().clone();
-        auto action = serial.act(obs, start, ActMode::kExplore);
-        REQUIRE(torch::equal(action, threaded.act(obs, start, ActMode::kExplore)));
-        auto batch = copy_batch(env->step(action));
-        serial.observe(batch);
-        threaded.observe(batch);
-        if (!serial.ready_to_update()) continue;
-        auto m1 = serial.update();
-        auto m2 = threaded.update();
-        ++updates;
-        for (size_t i = 0; i < m1.values.size(); ++i) {
-            INFO(m1.values[i].first);
-            REQUIRE(m1.values[i].second == m2.values[i].second);
-        }
-    }
-    REQUIRE(updates > 50);
-    CHECK(acerac::testing::same_parameters(*serial.actor(), *threaded.actor()));
-    CHECK(acerac::testing::same_parameters(*serial.critic(), *threaded.critic()));
+    auto [serial, threaded] = acerac::testing::check_threads_identical<AceracAgent>(o);
+    CHECK(acerac::testing::same_parameters(*serial->actor(), *threaded->actor()));
+    CHECK(acerac::testing::same_parameters(*serial->critic(), *threaded->critic()));
 }
 
 TEST_CASE(

@@ -297,31 +297,10 @@ TEST_CASE("ACERAC noise-value save/load: a loaded agent continues identically",
 
 TEST_CASE("ACERAC noise-value update on two threads gives exactly the one-thread result",
           "[acerac][noise-value][threads]") {
-    const AceracOptions o = noise_value_options();
-    auto ctx1 = acerac::testing::pendulum_context(2, 5), ctx2 = ctx1;
-    ctx2.update_threads = 2;
-    auto serial = make_agent<AceracAgent>(ctx1, o), threaded = make_agent<AceracAgent>(ctx2, o);
-    auto env = acerac::testing::pendulum(2, 3);
-    int updates = 0;
-    for (int t = 0; t < 120; ++t) {
-        auto obs = env->obs().clone();
-        auto start = env->episode_start().clone();
-        auto action = serial->act(obs, start, acerac::ActMode::kExplore).clone();
-        REQUIRE(torch::equal(action, threaded->act(obs, start, acerac::ActMode::kExplore)));
-        const auto& batch = env->step(action);
-        serial->observe(batch);
-        threaded->observe(batch);
-        if (!serial->ready_to_update()) continue;
-        auto m1 = serial->update();
-        auto m2 = threaded->update();
-        ++updates;
-        REQUIRE(m1.values == m2.values);
-    }
-    REQUIRE(updates > 50);
-    for (auto pair : {&AceracAgent::actor, &AceracAgent::critic}) {
-        auto p = ((*serial).*pair)()->parameters(), q = ((*threaded).*pair)()->parameters();
-        for (size_t i = 0; i < p.size(); ++i) CHECK(torch::equal(p[i], q[i]));
-    }
+    auto [serial, threaded] =
+        acerac::testing::check_threads_identical<AceracAgent>(noise_value_options());
+    CHECK(acerac::testing::same_parameters(*serial->actor(), *threaded->actor()));
+    CHECK(acerac::testing::same_parameters(*serial->critic(), *threaded->critic()));
 }
 
 TEST_CASE("acerac train --critic nope: one line naming it, exit 2", "[acerac][noise-value][cli]") {

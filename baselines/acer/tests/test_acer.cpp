@@ -206,42 +206,10 @@ TEST_CASE("ACER update on two threads gives exactly the one-thread result", "[ac
     // loss with its backward and Adam step) run concurrently; nothing may depend on it.
     AcerOptions o = pendulum_options();
     o.off_policy().buffer_size(600).batch_size(64).learning_starts(50);
-    auto ctx1 = acerac::testing::pendulum_context(2, 5), ctx2 = ctx1;
-    ctx2.update_threads = 2;
-    auto made_serial = acerac::make_agent<AcerAgent>(ctx1, o);
-    auto made_threaded = acerac::make_agent<AcerAgent>(ctx2, o);
-    AcerAgent &serial = *made_serial, &threaded = *made_threaded;
-    std::vector<torch::Tensor> initial;
-    for (const auto& p : serial.actor()->parameters()) initial.push_back(p.detach().clone());
-    auto env = acerac::make_vec_env("Pendulum", acerac::EnvOptions{}, 2, 1);
-    env->reset(3);
-    int updates = 0;
-    for (int t = 0; t < 120; ++t) {
-        auto obs = env->obs().clone();
-        auto start = env->episode_start().clone();
-        auto action = serial.act(obs, start, acerac::ActMode::kExplore);
-        REQUIRE(torch::equal(action, threaded.act(obs, start, acerac::ActMode::kExplore)));
-        auto batch = acerac::testing::copy_batch(env->step(action));
-        serial.observe(batch);
-        threaded.observe(batch);
-        if (!serial.ready_to_update()) continue;
-        REQUIRE(threaded.ready_to_update());
-        auto m1 = serial.update();
-        auto m2 = threaded.update();
-        ++updates;
-        REQUIRE(m1.values.size() == m2.values.size());
-        for (size_t i = 0; i < m1.values.size(); ++i) {
-            INFO(m1.values[i].first);
-            REQUIRE(m1.values[i].first == m2.values[i].first);
-            REQUIRE(m1.values[i].second == m2.values[i].second);
-        }
-    }
-    REQUIRE(updates > 50);
-    CHECK(acerac::testing::same_parameters(*serial.actor(), *threaded.actor()));
-    CHECK(acerac::testing::same_parameters(*serial.critic(), *threaded.critic()));
+    const auto initial = acerac::make_agent<AcerAgent>(acerac::testing::pendulum_context(2, 5), o);
+    auto [serial, threaded] = acerac::testing::check_threads_identical<AcerAgent>(o);
+    CHECK(acerac::testing::same_parameters(*serial->actor(), *threaded->actor()));
+    CHECK(acerac::testing::same_parameters(*serial->critic(), *threaded->critic()));
     // The updates did move the actor (the equality above is not that of two idle agents).
-    auto after = serial.actor()->parameters();
-    bool moved = false;
-    for (size_t i = 0; i < after.size(); ++i) moved |= !torch::equal(after[i], initial[i]);
-    CHECK(moved);
+    CHECK_FALSE(acerac::testing::same_parameters(*serial->actor(), *initial->actor()));
 }

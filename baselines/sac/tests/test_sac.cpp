@@ -137,7 +137,10 @@ TEST_CASE("SAC options reject bad values naming the flag", "[sac]") {
     CHECK_THROWS_WITH(SacOptions().activation("gelu").validate(),
                       Contains("--activation") && Contains("gelu"));
     CHECK_THROWS_WITH(SacOptions().gamma(1.5).validate(), Contains("--gamma"));
+    CHECK_THROWS_WITH(SacOptions().update_order("parallel").validate(),
+                      Contains("--update-order") && Contains("parallel"));
     CHECK_NOTHROW(SacOptions().validate());
+    CHECK_NOTHROW(SacOptions().update_order("simultaneous").validate());
 }
 
 TEST_CASE("SAC save/load round trip gives identical actions and updates", "[sac][checkpoint]") {
@@ -150,6 +153,54 @@ TEST_CASE("SAC with one seed gives identical first 1000 steps", "[sac][determini
     SacOptions options = pendulum_options();
     options.off_policy().learning_starts(400).batch_size(32);
     acerac::testing::check_determinism<SacAgent>(options, 1000);
+}
+
+TEST_CASE("SAC simultaneous update on two threads gives exactly the one-thread result",
+          "[sac][threads]") {
+    // The actor half (its loss through the critics' starting weights, backward, Adam, then the
+    // temperature) beside the critic half (Q regression, backward, then Adam once the actor's
+    // backward is done); nothing they compute may depend on running at once.
+    SacOptions o = pendulum_options();
+    o.update_order("simultaneous").off_policy().buffer_size(600).batch_size(64).learning_starts(50);
+    const auto initial = acerac::make_agent<SacAgent>(acerac::testing::pendulum_context(2, 5), o);
+    auto [serial, threaded] = acerac::testing::check_threads_identical<SacAgent>(o);
+    CHECK(acerac::testing::same_parameters(*serial->actor(), *threaded->actor()));
+    CHECK(acerac::testing::same_parameters(*serial->q1(), *threaded->q1()));
+    CHECK(acerac::testing::same_parameters(*serial->q1_target(), *threaded->q1_target()));
+    CHECK(serial->alpha() == threaded->alpha());
+    CHECK_FALSE(acerac::testing::same_parameters(*serial->actor(), *initial->actor()));
+}
+
+TEST_CASE("SAC update orders: the same critic step, a different actor step", "[sac][threads]") {
+    // Same seed, same minibatches and draws: the critics' first update is the same in both
+    // orders; the actor's differs, as its loss reads the critics before vs after that step.
+    SacOptions sequential = pendulum_options();
+    sequential.off_policy().buffer_size(600).batch_size(64).learning_starts(50);
+    SacOptions simultaneous = sequential;
+    simultaneous.update_order("simultaneous");
+    auto context = acerac::testing::pendulum_context(1, 4);
+    auto a = acerac::make_agent<SacAgent>(context, sequential);
+    auto b = acerac::make_agent<SacAgent>(context, simultaneous);
+    auto env = acerac::testing::pendulum(1, 9);
+    while (!a->ready_to_update()) {
+        torch::Tensor obs = env->obs().clone(), start = env->episode_start().clone();
+        torch::Tensor action = a->act(obs, start, acerac::ActMode::kExplore).clone();
+        REQUIRE(torch::equal(action, b->act(obs, start, acerac::ActMode::kExplore)));
+        const auto& batch = env->step(action);
+        a->observe(batch);
+        b->observe(batch);
+    }
+    const auto ma = a->update(), mb = b->update();
+    auto value = [](const acerac::Metrics& m, const std::string& name) {
+        for (const auto& [key, v] : m.values)
+            if (key == name) return v;
+        FAIL("no metric " << name);
+        return 0.0;
+    };
+    CHECK(value(ma, "loss/critic") == value(mb, "loss/critic"));
+    CHECK(acerac::testing::same_parameters(*a->q1(), *b->q1()));
+    CHECK(value(ma, "loss/actor") != value(mb, "loss/actor"));
+    CHECK_FALSE(acerac::testing::same_parameters(*a->actor(), *b->actor()));
 }
 
 // Single evaluations swing: seeds 0-2 scored -131, -119, -119 at 6000 steps and -333, -514, -109
