@@ -3,11 +3,14 @@
 // (experiments/render).
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
 #include <random>
+#include <set>
+#include <string>
 
 #include "acerac/core/env_registry.h"
 #include "acerac/core/noise/noise.h"
@@ -15,6 +18,7 @@
 #include "acerac/core/seeding.h"
 #include "acerac/core/smoothness.h"
 #include "acerac/core/strings.h"
+#include "acerac/core/time_scale.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
 #include "experiments/cli/recording.h"
@@ -170,7 +174,9 @@ void add_rollout_command(CLI::App& app) {
     cmd->add_option("--episodes", args->episodes, "number of episodes")->capture_default_str();
     cmd->add_option("--seed", args->seed, "episode k is seeded with seed + k")
         ->capture_default_str();
-    cmd->add_option("--time-scale", args->time_scale, "time-step refinement K >= 1")
+    cmd->add_option("--time-scale", args->time_scale,
+                    "time-step refinement K >= 1; the noise options keep their real-time meaning "
+                    "as in train (alpha -> alpha^(1/K), chunk x K) unless given explicitly")
         ->capture_default_str();
     cmd->add_option("--out", args->out, "CSV file to write (default: stdout)");
     add_recording_flags(cmd, args->recording);
@@ -179,10 +185,21 @@ void add_rollout_command(CLI::App& app) {
     cmd->callback([args, cmd] {
         check_recording_flags(cmd, args->recording, args->recording.wanted());
         args->noisy = cmd->count("--noise") > 0;
+        std::set<std::string> explicit_fields;  // by field name, as train's rescaler keeps them
         for (const char* flag : {"--noise-std", "--noise-alpha", "--noise-theta", "--noise-beta",
                                  "--noise-reset", "--noise-chunk"}) {
             if (cmd->count(flag) && !args->noisy)
                 throw std::invalid_argument(std::string(flag) + " needs --noise");
+            if (cmd->count(flag)) {
+                std::string field = std::string(flag).substr(2);
+                std::replace(field.begin(), field.end(), '-', '_');
+                explicit_fields.insert(field);
+            }
+        }
+        // The same process as `train --time-scale K` would explore with (docs/training.md).
+        if (args->time_scale > 1) {
+            TimeScaleRescaler rescale(args->time_scale, explicit_fields);
+            visit_options(args->noise, rescale);
         }
         run_rollout(*args);
     });

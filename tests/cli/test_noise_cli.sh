@@ -105,6 +105,18 @@ awk -v w="$(msd_of "$tmp/roll_white.csv")" -v a="$(msd_of "$tmp/roll_ar1.csv")" 
 awk -v w="$(freq_of "$tmp/roll_white.csv")" -v p="$(freq_of "$tmp/roll_pink.csv")" 'BEGIN {exit !(p < w)}' \
     && pass "pink's mean frequency $(freq_of "$tmp/roll_pink.csv") Hz < white's $(freq_of "$tmp/roll_white.csv") Hz" \
     || fail "mean frequency: pink $(freq_of "$tmp/roll_pink.csv"), white $(freq_of "$tmp/roll_white.csv")"
+# --time-scale 3 gives the process train would explore with: alpha 0.5 -> 0.5^(1/3), so the msd
+# is 2 sigma^2 (1 - 0.794) = 0.037; an explicit --noise-alpha is kept (0.09). HalfCheetah (Pendulum
+# has no time scale): 2 episodes of 3000 steps, 6 action dimensions.
+"$bin" rollout --env HalfCheetah --policy zero --episodes 2 --time-scale 3 --noise ar1 \
+    --noise-std 0.3 --out "$tmp/roll_k3.csv" 2> "$tmp/roll.err" || fail "rollout K 3: $(cat "$tmp/roll.err")"
+"$bin" rollout --env HalfCheetah --policy zero --episodes 2 --time-scale 3 --noise ar1 \
+    --noise-alpha 0.5 --noise-std 0.3 --out "$tmp/roll_k3_kept.csv" 2> "$tmp/roll.err" \
+    || fail "rollout K 3 alpha: $(cat "$tmp/roll.err")"
+awk -v r="$(msd_of "$tmp/roll_k3.csv")" -v k="$(msd_of "$tmp/roll_k3_kept.csv")" \
+    'BEGIN {exit !(r > 0.0334 && r < 0.0408 && k > 0.081 && k < 0.099)}' \
+    && pass "rollout --time-scale 3 --noise ar1: msd $(msd_of "$tmp/roll_k3.csv") (0.037, alpha rescaled), explicit alpha $(msd_of "$tmp/roll_k3_kept.csv") (0.09)" \
+    || fail "rollout --time-scale 3 msd: $(msd_of "$tmp/roll_k3.csv"), explicit alpha $(msd_of "$tmp/roll_k3_kept.csv")"
 "$bin" rollout --env Pendulum --policy zero --episodes 2 --noise ar1 --seed 4 --out "$tmp/r1.csv" 2> /dev/null
 "$bin" rollout --env Pendulum --policy zero --episodes 2 --noise ar1 --seed 4 --out "$tmp/r2.csv" 2> /dev/null
 cmp -s "$tmp/r1.csv" "$tmp/r2.csv" && pass "rollout --noise: same seed, same episodes" || fail "rollout --noise not deterministic"
