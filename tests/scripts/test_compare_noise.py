@@ -52,7 +52,8 @@ with tempfile.TemporaryDirectory() as out:
     td3 = rows.get(("Hopper", "3", "td3_pink"))
     check(td3 is not None and float(td3[5]) == 50 and td3[4] == "3000", f"td3_pink at K 3: {td3}")
     check(len(rows) == 2, f"variants without runs are left out: {sorted(rows)}")
-    for args, needle in [(["--variants", "sac_brown"], "sac_brown"), (["--steps", "0"], "--steps")]:
+    for args, needle in [(["--variants", "sac_brown"], "sac_brown"), (["--steps", "0"], "--steps"),
+                         (["--steps", "30000", "--evals", "7"], "--evals")]:
         res = subprocess.run([SCRIPT, "--out", out] + args, capture_output=True, text=True)
         lines = [l for l in res.stderr.splitlines() if l.strip()]
         check(res.returncode == 2 and len(lines) == 1 and needle in lines[0],
