@@ -3,13 +3,11 @@
 // (experiments/render).
 #include <torch/torch.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
 #include <random>
-#include <set>
 #include <string>
 
 #include "acerac/core/env_registry.h"
@@ -185,20 +183,14 @@ void add_rollout_command(CLI::App& app) {
     cmd->callback([args, cmd] {
         check_recording_flags(cmd, args->recording, args->recording.wanted());
         args->noisy = cmd->count("--noise") > 0;
-        std::set<std::string> explicit_fields;  // by field name, as train's rescaler keeps them
         for (const char* flag : {"--noise-std", "--noise-alpha", "--noise-theta", "--noise-beta",
                                  "--noise-reset", "--noise-chunk"}) {
             if (cmd->count(flag) && !args->noisy)
                 throw std::invalid_argument(std::string(flag) + " needs --noise");
-            if (cmd->count(flag)) {
-                std::string field = std::string(flag).substr(2);
-                std::replace(field.begin(), field.end(), '-', '_');
-                explicit_fields.insert(field);
-            }
         }
         // The same process as `train --time-scale K` would explore with (docs/training.md).
         if (args->time_scale > 1) {
-            TimeScaleRescaler rescale(args->time_scale, explicit_fields);
+            TimeScaleRescaler rescale(args->time_scale, explicit_fields(*cmd));
             visit_options(args->noise, rescale);
         }
         run_rollout(*args);

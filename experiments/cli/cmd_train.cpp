@@ -121,14 +121,7 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     }
     if (!args.run_dir.empty() && fs::exists(args.run_dir)) RunLock::require_unused(args.run_dir);
     // Options given as flags, by field name ("eval_every"), before config files fill the rest.
-    std::set<std::string> explicit_flags;
-    for (const CLI::Option* opt : cmd->get_options()) {
-        if (opt->count() > 0 && !opt->get_lnames().empty()) {
-            std::string name = opt->get_lnames().front();
-            std::replace(name.begin(), name.end(), '-', '_');
-            explicit_flags.insert(name);
-        }
-    }
+    const std::set<std::string> explicit_flags = explicit_fields(*cmd);
     // Priority: command line > --config file > the algorithm's per-env defaults > built-ins.
     std::map<std::string, std::string> sources;  // config key → the file that set it
     const auto renames = renamed_options(args.options, args.factory.get());

@@ -48,6 +48,15 @@ std::string snake(std::string name) {
 
 }  // namespace
 
+std::set<std::string> explicit_fields(const CLI::App& cmd) {
+    std::set<std::string> names;
+    for (const CLI::Option* opt : cmd.get_options()) {
+        if (opt->count() > 0 && !opt->get_lnames().empty())
+            names.insert(snake(opt->get_lnames().front()));
+    }
+    return names;
+}
+
 std::string current_key(const std::string& key, const std::map<std::string, std::string>& renames) {
     auto it = renames.find(snake(key));
     return kebab(it == renames.end() ? snake(key) : it->second);

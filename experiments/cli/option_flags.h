@@ -35,6 +35,10 @@ class CliBinder : public OptionVisitor {
     std::string group_;
 };
 
+// The field names ("eval_every") of the options given as flags on this command line: the ones a
+// --time-scale rescale keeps (TimeScaleRescaler), in train and rollout alike.
+std::set<std::string> explicit_fields(const CLI::App& cmd);
+
 // Writes the resolved options as `key = value` lines, each preceded by its help text and time
 // meaning; `acerac train --config` reads them back.
 class ConfigWriter : public OptionVisitor {
