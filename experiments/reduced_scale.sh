@@ -19,9 +19,12 @@ while [ $# -gt 0 ]; do
     esac
 done
 run=(--steps 250000 --eval-every 10000 --checkpoint-every 10000)
-"$root/scripts/sweep" --algos acerac --envs Hopper,Walker2D,HalfCheetah,Ant --seeds "$seeds" \
-    --out "$out/value" "${args[@]}" -- "${run[@]}"
-"$root/scripts/sweep" --algos acerac --envs Hopper,Walker2D,HalfCheetah,Ant --seeds "$seeds" \
+# Longest runs first (Ant, then HalfCheetah), so a pool of two ends with both cores busy; the
+# noise-value variant first, as it is the one behind the published 0.25M column.
+envs=Ant,HalfCheetah,Walker2D,Hopper
+"$root/scripts/sweep" --algos acerac --envs "$envs" --seeds "$seeds" \
     --out "$out/noise-value" "${args[@]}" -- "${run[@]}" --config-set noise-value
+"$root/scripts/sweep" --algos acerac --envs "$envs" --seeds "$seeds" \
+    --out "$out/value" "${args[@]}" -- "${run[@]}"
 "$root/scripts/plot" "$out/value" --published
 "$root/scripts/plot" "$out/noise-value" --published

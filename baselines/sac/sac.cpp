@@ -202,9 +202,17 @@ torch::Tensor SacAgent::critic_target(const torch::Tensor& reward, const torch::
 }
 
 torch::Tensor SacAgent::critic_target(const Minibatch& batch) {
+    return critic_target(batch, next_action(batch));
+}
+
+SquashedSample SacAgent::next_action(const Minibatch& batch) {
     torch::NoGradGuard no_grad;
     auto [mean, log_std] = actor_->forward(batch.next_obs);
-    SquashedSample next = squashed_gaussian_sample(mean, log_std, batch.next_noise);
+    return squashed_gaussian_sample(mean, log_std, batch.next_noise);
+}
+
+torch::Tensor SacAgent::critic_target(const Minibatch& batch, const SquashedSample& next) {
+    torch::NoGradGuard no_grad;
     // RLlib's no_done_at_end stored every step as not done: the target bootstraps everywhere.
     const torch::Tensor done = options_.bootstrap_at_termination()
                                    ? torch::zeros_like(batch.terminated)
@@ -215,11 +223,13 @@ torch::Tensor SacAgent::critic_target(const Minibatch& batch) {
 }
 
 // Critics (eq. 5): regress both Q's on the soft target built from the target critics.
-SacAgent::CriticResult SacAgent::critic_half(const Minibatch& batch, const torch::Tensor& target,
+SacAgent::CriticResult SacAgent::critic_half(const Minibatch& batch,
+                                             const std::function<torch::Tensor()>& target,
                                              const std::function<void()>& before_step) {
     torch::Tensor q1 = q1_->forward(batch.obs, batch.action);
     torch::Tensor q2 = q2_->forward(batch.obs, batch.action);
-    torch::Tensor loss = 0.5 * (q1 - target).pow(2).mean() + 0.5 * (q2 - target).pow(2).mean();
+    const torch::Tensor y = target();
+    torch::Tensor loss = 0.5 * (q1 - y).pow(2).mean() + 0.5 * (q2 - y).pow(2).mean();
     q_optimizer_->zero_grad();
     loss.backward();
     before_step();
@@ -227,10 +237,9 @@ SacAgent::CriticResult SacAgent::critic_half(const Minibatch& batch, const torch
     return {loss, q1, gradient_norm(q_optimizer_->param_groups()[0].params())};
 }
 
-// Actor (eq. 7) through the critics as they are now, then the temperature (eq. 18) on the same
-// samples' log-probabilities. The backward reaches only the actor's parameters (`inputs`): the
-// critics' gradients are neither computed nor touched, which is what lets the critic half
-// accumulate its own at the same time.
+// Actor (eq. 7) through the critics as they are now. The backward reaches only the actor's
+// parameters (`inputs`): the critics' gradients are neither computed nor touched, which is what
+// lets the critic half accumulate its own at the same time.
 SacAgent::ActorResult SacAgent::actor_half(const Minibatch& batch, double alpha,
                                            const std::function<void()>& after_backward) {
     auto [mean, log_std] = actor_->forward(batch.obs);
@@ -240,17 +249,18 @@ SacAgent::ActorResult SacAgent::actor_half(const Minibatch& batch, double alpha,
     actor_optimizer_->zero_grad();
     loss.backward({}, c10::nullopt, false, actor_->parameters());
     after_backward();
-    actor_optimizer_->step();
-    torch::Tensor grad_norm = gradient_norm(actor_->parameters());
+    return {loss, pi.log_prob, torch::zeros({}), gradient_norm(actor_->parameters())};
+}
 
-    torch::Tensor a_loss = torch::zeros({});
+// The temperature (eq. 18) learns from the actor half's samples of pi.
+void SacAgent::actor_step(ActorResult& actor) {
+    actor_optimizer_->step();
     if (options_.auto_alpha()) {
-        a_loss = alpha_loss(log_alpha_, pi.log_prob, target_entropy_);
+        actor.alpha_loss = alpha_loss(log_alpha_, actor.log_prob, target_entropy_);
         alpha_optimizer_->zero_grad();
-        a_loss.backward();
+        actor.alpha_loss.backward();
         alpha_optimizer_->step();
     }
-    return {loss, pi.log_prob, a_loss, grad_norm};
 }
 
 Metrics SacAgent::gradient_step() {
@@ -268,28 +278,38 @@ Metrics SacAgent::gradient_step() {
     batch.next_noise = torch::randn(shape, sampling_rng(), torch::kFloat32);
     batch.pi_noise = torch::randn(shape, sampling_rng(), torch::kFloat32);
     const double alpha = this->alpha();
-    const torch::Tensor target = critic_target(batch);
 
     CriticResult critic;
     ActorResult actor;
     if (!options_.simultaneous()) {
-        critic = critic_half(batch, target, [] {});
+        critic = critic_half(
+            batch, [&] { return critic_target(batch); }, [] {});
         actor = actor_half(batch, alpha, [] {});
     } else {
-        // The actor's backward reads the critics' weights, so their Adam step waits for it. The
-        // actor half is item 0: with one update thread it runs first and nothing waits.
+        // Every loss reads the step's starting weights. The actor half draws a' first and hands
+        // it to the critic half, which meanwhile runs its own forward passes and then the target
+        // critics; the critics' Adam step waits until the actor's backward has read their
+        // weights; the actor's Adam step comes after the split. The actor half is item 0: with
+        // one update thread it runs first and nothing waits.
+        std::promise<SquashedSample> next_drawn;
         std::promise<void> actor_backward_done;
+        std::future<SquashedSample> next = next_drawn.get_future();
         std::shared_future<void> critics_free = actor_backward_done.get_future().share();
         update_pool_->parallel_for(2, [&](int half) {
             if (half == 0) {
-                // A throw before the signal breaks the promise, which wakes the critic half.
+                // A throw before a signal breaks its promise, which wakes the critic half.
+                std::promise<SquashedSample> hand_over = std::move(next_drawn);
                 std::promise<void> signal = std::move(actor_backward_done);
+                hand_over.set_value(next_action(batch));
                 actor = actor_half(batch, alpha, [&] { signal.set_value(); });
             } else {
-                critic = critic_half(batch, target, [&] { critics_free.get(); });
+                critic = critic_half(
+                    batch, [&] { return critic_target(batch, next.get()); },
+                    [&] { critics_free.get(); });
             }
         });
     }
+    actor_step(actor);
 
     // Targets follow the online critics by Polyak averaging (this step counted from 1).
     if ((gradient_steps_done() + 1) % options_.target_update_interval() == 0) {

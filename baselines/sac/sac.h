@@ -189,11 +189,20 @@ class SacAgent : public OffPolicyAgent {
         torch::Tensor loss, log_prob, alpha_loss, grad_norm;
     };
     torch::Tensor critic_target(const Minibatch& batch);
-    // Each half ends with its Adam step; `before_step` runs between its backward and its step.
-    CriticResult critic_half(const Minibatch& batch, const torch::Tensor& target,
+    // The target's two parts: a' ~ pi(.|s') (from the actor's weights), then y (from the target
+    // critics' weights).
+    SquashedSample next_action(const Minibatch& batch);
+    torch::Tensor critic_target(const Minibatch& batch, const SquashedSample& next);
+    // The critics' loss, backward and Adam step. `target` is called after the critics' forward
+    // passes; `before_step` runs between backward and step.
+    CriticResult critic_half(const Minibatch& batch, const std::function<torch::Tensor()>& target,
                              const std::function<void()>& before_step);
+    // The actor's loss and backward (its Adam step is actor_step, so the target may still read
+    // the actor's weights meanwhile); `after_backward` runs once the critics' weights are free.
     ActorResult actor_half(const Minibatch& batch, double alpha,
                            const std::function<void()>& after_backward);
+    // The actor's Adam step, then the temperature's loss and step on the same log-probabilities.
+    void actor_step(ActorResult& actor);
 
     Metrics gradient_step() override;
     void learner_state(StateArchive& state) override;
