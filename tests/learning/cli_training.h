@@ -137,4 +137,28 @@ inline void check_learns_pendulum(const std::string& algo, int64_t steps, int64_
     CHECK(median(finals) > threshold);
 }
 
+// The Hopper check of the [.slow] runs: `acerac train` with the agent's configs/Hopper.ini (plus
+// extra_flags) on seeds 0 and 1 side by side, 5 deterministic episodes every 10k steps. Standing
+// still for the 1000 steps of an episode scores about 1000 (the alive bonus), so on each seed the
+// mean of the last three evaluations must beat `threshold` (1000: the robot moves forward).
+// Three, not one: single evaluations of one policy swing by +-700 on Hopper.
+inline void check_learns_hopper(const std::string& algo, int64_t steps, double threshold = 1000,
+                                const std::string& extra_flags = "") {
+    const auto runs = train_seeds_with_cli(
+        algo, "Hopper", steps, "--eval-every 10000 --checkpoint-every 0 " + extra_flags, {0, 1});
+    for (size_t seed = 0; seed < runs.size(); ++seed) {
+        const auto& evals = runs[seed].evaluations;
+        std::ostringstream curve;
+        for (const auto& [step, ret] : evals) curve << " " << step << ":" << ret;
+        WARN(algo << " Hopper seed " << seed << ":" << curve.str());
+        REQUIRE(evals.size() >= 3);
+        REQUIRE(evals.back().first == steps);
+        const double last3 =
+            (evals.end()[-1].second + evals.end()[-2].second + evals.end()[-3].second) / 3;
+        WARN(algo << " Hopper seed " << seed << ": mean of the last 3 evaluations " << last3
+                  << " (threshold " << threshold << "), " << runs[seed].seconds << " s");
+        CHECK(last3 > threshold);
+    }
+}
+
 }  // namespace acerac::testing

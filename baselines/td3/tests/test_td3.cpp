@@ -235,15 +235,10 @@ TEST_CASE("TD3 learns Pendulum (acerac train, median of 3 seeds)", "[td3][learni
     acerac::testing::check_learns_pendulum("td3", 8000, 2000, -250);
 }
 
-// Through `acerac train` with configs/Hopper.ini (the zoo's settings), seed 0, 5 deterministic
-// episodes every 10k steps. Standing still for 1000 steps scores about 1000 (the alive bonus).
-// Measured: 880 at 50k, 1416 at 60k, 867, 1080, 654, then 2385 at 100k (single evaluations swing).
-TEST_CASE("TD3 learns Hopper in 100k steps", "[.slow][hopper][td3]") {
-    const auto run = acerac::testing::train_with_cli(
-        "td3", "Hopper", 100000, "--seed 0 --eval-every 10000 --checkpoint-every 0");
-    for (const auto& [step, ret] : run.evaluations)
-        WARN("td3 Hopper eval @ " << step << ": " << ret);
-    WARN("td3 Hopper: 100000 steps in " << run.seconds << " s");
-    REQUIRE(run.evaluations.back().first == 100000);
-    CHECK(run.evaluations.back().second > 1000);
+// Through `acerac train` with configs/Hopper.ini (the zoo's settings), seeds 0 and 1 side by side,
+// 5 deterministic episodes every 10k steps; the mean of each seed's last three evaluations must
+// beat standing still (1000, the alive bonus). Single evaluations swing: seed 0 once scored 880
+// at 50k, 1416 at 60k, 867, 1080, 654, then 2385 at 100k.
+TEST_CASE("TD3 learns Hopper in 100k steps on two seeds", "[.slow][hopper][td3]") {
+    acerac::testing::check_learns_hopper("td3", 100000);
 }
