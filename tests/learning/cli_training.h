@@ -112,6 +112,13 @@ inline double median(std::vector<double> values) {
     return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
+// " step:return" for every evaluation of a run, for the learning checks' warnings.
+inline std::string format_curve(const std::vector<std::pair<double, double>>& evaluations) {
+    std::ostringstream curve;
+    for (const auto& [step, ret] : evaluations) curve << " " << step << ":" << ret;
+    return curve.str();
+}
+
 // The Pendulum check every agent passes: `acerac train` with the agent's configs/Pendulum.ini on
 // seeds 0, 1, 2; each run starts as bad as random (so learning did the work), and the median of
 // the last evaluations (10 deterministic episodes) beats `threshold`. `extra_flags` select a
@@ -125,9 +132,7 @@ inline void check_learns_pendulum(const std::string& algo, int64_t steps, int64_
                              {0, 1, 2});
     std::vector<double> finals;
     for (size_t seed = 0; seed < runs.size(); ++seed) {
-        std::ostringstream curve;
-        for (const auto& [step, ret] : runs[seed].evaluations) curve << " " << step << ":" << ret;
-        WARN(algo << " Pendulum seed " << seed << ":" << curve.str());
+        WARN(algo << " Pendulum seed " << seed << ":" << format_curve(runs[seed].evaluations));
         REQUIRE(runs[seed].evaluations.back().first == steps);
         CHECK(runs[seed].evaluations.front().second < -700);
         finals.push_back(runs[seed].evaluations.back().second);
@@ -148,9 +153,7 @@ inline void check_learns_hopper(const std::string& algo, int64_t steps, double t
         algo, "Hopper", steps, "--eval-every 10000 --checkpoint-every 0 " + extra_flags, {0, 1});
     for (size_t seed = 0; seed < runs.size(); ++seed) {
         const auto& evals = runs[seed].evaluations;
-        std::ostringstream curve;
-        for (const auto& [step, ret] : evals) curve << " " << step << ":" << ret;
-        WARN(algo << " Hopper seed " << seed << ":" << curve.str());
+        WARN(algo << " Hopper seed " << seed << ":" << format_curve(evals));
         REQUIRE(evals.size() >= 3);
         REQUIRE(evals.back().first == steps);
         const double last3 =
