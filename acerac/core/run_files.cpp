@@ -140,4 +140,12 @@ void CsvTable::keep_rows_until(double last) {
     rows_ = std::move(kept);
 }
 
+std::vector<double> CsvTable::last_row() const {
+    std::vector<double> values;
+    if (rows_.empty()) return values;
+    for (const auto& cell : split(rows_.back(), ','))
+        values.push_back(std::strtod(cell.c_str(), nullptr));
+    return values;
+}
+
 }  // namespace acerac

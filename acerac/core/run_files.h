@@ -49,6 +49,8 @@ class CsvTable {
     void load_existing(bool any_header = false);
     // Drops rows whose first column is > last (rows written after a checkpoint).
     void keep_rows_until(double last);
+    // The last row's numbers (empty when there are no rows).
+    std::vector<double> last_row() const;
 
   private:
     std::string path_;

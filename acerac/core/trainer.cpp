@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "acerac/core/strings.h"
@@ -89,7 +90,7 @@ class TrainingRun {
             if (c.step >= c.next_log) {
                 c.next_log += o_.log_every();
                 const double steps_per_s = line.update(c.step, out_.last_eval.return_mean);
-                progress_.write(c.step, steps_per_s, episodes_.take_ended(), clock_.seconds());
+                progress_.write(c.step, steps_per_s, episodes_.take_ended(), elapsed_s());
             }
             if (c.step >= c.next_eval) {
                 c.next_eval += o_.eval_every();
@@ -98,11 +99,11 @@ class TrainingRun {
             }
             if (o_.checkpoint_every() > 0 && c.step >= c.next_checkpoint) {
                 c.next_checkpoint += o_.checkpoint_every();
-                checkpoint_.save(parts_);
+                save_checkpoint();
                 saved_at = c.step;
             }
             if (stop.received() != 0) {
-                checkpoint_.save(parts_);
+                save_checkpoint();
                 line.clear();
                 s_.logger->info(
                     "signal {}: checkpoint written at step {}; continue with --resume {}",
@@ -113,11 +114,10 @@ class TrainingRun {
         }
         // The finished run's last state, so `evaluate` sees the final policy even when the run is
         // shorter than --checkpoint-every.
-        if (!out_.interrupted && o_.checkpoint_every() > 0 && saved_at != c.step)
-            checkpoint_.save(parts_);
+        if (!out_.interrupted && o_.checkpoint_every() > 0 && saved_at != c.step) save_checkpoint();
         line.clear();
         out_.steps = c.step;
-        out_.wall_time_s = clock_.seconds();
+        out_.wall_time_s = elapsed_s();
         return out_;
     }
 
@@ -140,9 +140,20 @@ class TrainingRun {
     // Continues from the checkpoint; the rows written after it are recomputed.
     void resume() {
         checkpoint_.load(parts_);
-        results_.resume_at(parts_.counters.step);
+        const LastEvalRow last = results_.resume_at(parts_.counters.step);
         progress_.resume_at(parts_.counters.step);
-        s_.logger->info("resumed from {} at step {}", checkpoint_.path(), parts_.counters.step);
+        if (last.present) {
+            out_.last_eval.return_mean = last.return_mean;
+            out_.last_eval.return_std = last.return_std;
+            out_.last_eval.length_mean = last.length_mean;
+        }
+        // Files from before the checkpoint kept its wall time: the last evaluation's is a lower
+        // bound.
+        wall_before_s_ = !std::isnan(parts_.wall_time_s) ? parts_.wall_time_s
+                         : last.present                  ? last.wall_time_s
+                                                         : 0.0;
+        s_.logger->info("resumed from {} at step {} (last eval {:.1f})", checkpoint_.path(),
+                        parts_.counters.step, out_.last_eval.return_mean);
     }
 
     void evaluate_now() {
@@ -153,16 +164,25 @@ class TrainingRun {
         const EvalResult e = evaluate(*s_.agent, *eval_env_, static_cast<int>(o_.eval_episodes()),
                                       seed, o_.smoothness_cutoff_hz());
         ++c.eval_index;
-        results_.write(c.step, e, episodes_.take_smoothness(), clock_.seconds());
+        results_.write(c.step, e, episodes_.take_smoothness(), elapsed_s());
         s_.logger->info("eval @ {} steps: return {:.2f} ± {:.2f}, length {:.1f}", c.step,
                         e.return_mean, e.return_std, e.length_mean);
         out_.last_eval = e;
         if (s_.after_evaluation) s_.after_evaluation(*s_.agent, c.step, seed);
     }
 
+    // Training wall time, across resumes.
+    double elapsed_s() const { return wall_before_s_ + clock_.seconds(); }
+
+    void save_checkpoint() {
+        parts_.wall_time_s = elapsed_s();
+        checkpoint_.save(parts_);
+    }
+
     TrainerSetup& s_;
     const TrainOptions& o_;
     Stopwatch clock_;
+    double wall_before_s_ = 0;  // of the invocations before this one
     std::unique_ptr<VecEnv> train_env_, eval_env_;
     EpisodeTracker episodes_;
     ResultsWriter results_;

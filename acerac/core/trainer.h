@@ -77,7 +77,7 @@ struct TrainOptions {
 struct TrainResult {
     EvalResult last_eval;
     int64_t steps = 0;
-    double wall_time_s = 0;
+    double wall_time_s = 0;    // of the whole run, across resumes
     bool interrupted = false;  // stopped by SIGINT/SIGTERM after writing a checkpoint
 };
 

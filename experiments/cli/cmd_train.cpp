@@ -222,6 +222,8 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(run_dir + "/train.log");
     auto logger = std::make_shared<spdlog::logger>("train", spdlog::sinks_init_list{console, file});
     logger->set_pattern("[%Y-%m-%d %H:%M:%S] %v");
+    // Every line reaches train.log at once: a killed run keeps its log up to the kill.
+    logger->flush_on(spdlog::level::info);
     logger->info("{} on {} (seed {}), {} steps → {}", args.algo, env_entry.name,
                  args.options.seed(), args.options.steps(), run_dir);
 

@@ -38,6 +38,19 @@ check_kill_resume() {
         fail "$name: results differ after kill -9 + resume"
         diff <(strip_time "$tmp/$name-full/results.csv") <(strip_time "$tmp/$name-killed/results.csv") | head -6
     fi
+    # The wall time runs on across the resume instead of starting again from zero.
+    if awk -F, 'NR > 2 && $5 + 0 < prev { bad = 1 } NR > 1 { prev = $5 + 0 } END { exit bad }' \
+        "$tmp/$name-killed/results.csv"; then
+        pass "$name: wall_time_s never decreases across the resume"
+    else
+        fail "$name: wall_time_s decreases: $(cut -d, -f1,5 "$tmp/$name-killed/results.csv" | tr '\n' ' ')"
+    fi
+    # train.log keeps what was logged before the kill: every evaluation of the full run is there.
+    local missing
+    missing=$(comm -23 <(grep -o 'eval @ .*' "$tmp/$name-full/train.log" | sort -u) \
+                       <(grep -o 'eval @ .*' "$tmp/$name-killed/train.log" | sort -u) | head -2)
+    [ -z "$missing" ] && pass "$name: train.log has every evaluation after kill -9" \
+        || fail "$name: train.log lost lines at the kill: $missing"
 }
 
 check_kill_resume random-pendulum 400000 --algo random --env Pendulum
@@ -61,13 +74,30 @@ check_kill_resume acerac-noise-value-pendulum 2000 --algo acerac --env Pendulum 
     --critic noise-value --window-length 2 --learning-starts 300 --buffer-size 5000
 
 # SIGTERM: checkpoint written, exit 130, resumable.
-"$bin" train --algo random --env Pendulum --steps 100000000 --eval-every 100000 --checkpoint-every 0 \
+"$bin" train --algo random --env Pendulum --steps 100000000 --eval-every 10000 --checkpoint-every 0 \
     --run-dir "$tmp/term" > /dev/null 2>&1 &
 pid=$!
 for _ in $(seq 1 200); do [ -f "$tmp/term/results.csv" ] && break; sleep 0.05; done
-sleep 0.5; kill -TERM $pid; wait $pid; rc=$?
+sleep 2; kill -TERM $pid; wait $pid; rc=$?
 [ $rc -eq 130 ] && [ -f "$tmp/term/checkpoint.pt" ] && [ ! -f "$tmp/term/DONE" ] \
     && pass "SIGTERM writes a checkpoint and exits 130" || fail "SIGTERM: rc=$rc, checkpoint $(ls "$tmp/term")"
+# Resumed after more than 2 s of training, the rows written next carry on from the checkpoint's
+# wall time (a clock started again at zero would write well under 2 s: a row every 10k steps).
+rows=$(grep -c . "$tmp/term/results.csv")
+last_time=$(tail -n 1 "$tmp/term/results.csv" | cut -d, -f5)
+"$bin" train --resume "$tmp/term" > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 200); do [ "$(grep -c . "$tmp/term/results.csv")" -gt "$rows" ] && break; sleep 0.05; done
+kill -TERM $pid; wait $pid
+next_time=$(sed -n "$((rows + 1))p" "$tmp/term/results.csv" | cut -d, -f5)
+awk -v a="$last_time" -v b="$next_time" 'BEGIN { exit !(b != "" && b + 0 >= a + 0 && b + 0 >= 2) }' \
+    && pass "wall_time_s runs on after a resume ($last_time s, then $next_time s)" \
+    || fail "wall_time_s after the resume: $last_time s before it, then '$next_time' s"
+# The resume line (and the progress lines after it) show the last kept evaluation, not 0.0.
+want=$(sed -n "${rows}p" "$tmp/term/results.csv" | awk -F, '{ printf "%.1f", $2 }')
+grep -q "resumed from .* (last eval $want)" "$tmp/term/train.log" \
+    && pass "the resumed run shows the last evaluation ($want)" \
+    || fail "resume line: want last eval $want, got: $(grep 'resumed from' "$tmp/term/train.log")"
 
 # Truncated checkpoint: a clear error, exit 2.
 run=$tmp/random-pendulum-killed

@@ -36,6 +36,7 @@ using acerac::EpisodeTrackerState;
 using acerac::EvalResult;
 using acerac::evaluate;
 using acerac::join;
+using acerac::LastEvalRow;
 using acerac::make_vec_env;
 using acerac::Metrics;
 using acerac::ProgressWriter;
@@ -248,8 +249,18 @@ TEST_CASE("results.csv and progress.csv writers", "[training][run_writers]") {
     CHECK(read_file(run + "/progress.csv") ==
           "time_step,steps_per_s,train_return_mean,train_episodes,wall_time_s,loss/x,train/y\n"
           "10,100,-6,2,2,nan,nan\n20,100,nan,0,3,2,8\n30,50,nan,0,5,1,nan\n");
+    // Resuming results.csv gives back the last row kept (the progress line shows its return).
+    results.write(10, {-50, 4, 180, {}, {}, {}}, {std::nan(""), std::nan("")}, 7.25);
+    ResultsWriter resumed_results(run);
+    const LastEvalRow last = resumed_results.resume_at(10);
+    CHECK(last.present);
+    CHECK(last.return_mean == -50);
+    CHECK(last.return_std == 4);
+    CHECK(last.length_mean == 180);
+    CHECK(last.wall_time_s == 7.25);
+    CHECK(resumed_results.resume_at(5).return_mean == -100);  // the row at 10 dropped
     ResultsWriter results2(run);
-    results2.resume_at(-1);
+    CHECK_FALSE(results2.resume_at(-1).present);
     CHECK(read_file(run + "/results.csv") == join(results_columns(), ",") + "\n");
 }
 
@@ -273,6 +284,7 @@ TEST_CASE("checkpoint: save, load into fresh parts, everything equal", "[trainin
     evaluate(*agent, *eval_env, 2, 1000);
     CheckpointParts parts;
     parts.counters = {460, 1, 600, 500, 900};
+    parts.wall_time_s = 12.75;
     parts.agent = agent.get();
     parts.train_env = train_env.get();
     parts.eval_env = eval_env.get();
@@ -299,6 +311,7 @@ TEST_CASE("checkpoint: save, load into fresh parts, everything equal", "[trainin
     checkpoint.load(loaded);
 
     CHECK(loaded.counters == parts.counters);
+    CHECK(loaded.wall_time_s == 12.75);
     CHECK(torch::equal(at::detail::getDefaultCPUGenerator().get_state(), rng_at_save));
     CHECK(same_state(tracker2.state(), tracker.state()));
     CHECK(tracker.state().ended.size() == 2);
@@ -415,6 +428,7 @@ TEST_CASE("checkpoint: the older layout (3 smoothness sums, no ended episodes) s
     Checkpoint(path, "const", "SeedLength").load(parts);
     CHECK(parts.counters.step == 40);
     CHECK(parts.counters.next_checkpoint == 80);
+    CHECK(std::isnan(parts.wall_time_s));  // the trainer falls back to results.csv's last row
     CHECK(fresh.value() == 0.75f);
     CHECK(tracker.state().running_actions[0] == std::vector<float>{0.1f, 0.2f});
     CHECK(tracker.state().ended.empty());

@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -88,6 +89,7 @@ void Checkpoint::save(const CheckpointParts& p) const {
     const LoopCounters& c = p.counters;
     ar.write("loop/counters",
              torch::tensor({c.step, c.eval_index, c.next_eval, c.next_log, c.next_checkpoint}));
+    ar.write("loop/wall_time_s", torch::tensor(p.wall_time_s, torch::kFloat64));
     if (p.global_rng) ar.write("loop/torch_rng", at::detail::getDefaultCPUGenerator().get_state());
     if (p.episodes) write_tracker(ar, p.episodes->state());
     auto write_part = [&ar](const char* key, const auto* part) {
@@ -139,6 +141,8 @@ void Checkpoint::load(CheckpointParts& p) const {
         if (counters.numel() != 5) throw std::runtime_error("loop/counters has the wrong size");
         auto c = counters.accessor<int64_t, 1>();
         p.counters = {c[0], c[1], c[2], c[3], c[4]};
+        torch::Tensor wall;
+        p.wall_time_s = ar.try_read("loop/wall_time_s", wall) ? wall.item<double>() : std::nan("");
         if (p.global_rng) {
             torch::Tensor rng;
             ar.read("loop/torch_rng", rng);

@@ -2,6 +2,7 @@
 // (docs/glossary.md#checkpoint-keys):
 //   meta/algo, meta/env           which run it belongs to (checked on load)
 //   loop/counters                 [step, eval_index, next_eval, next_log, next_checkpoint]
+//   loop/wall_time_s              training wall time so far (absent in old files)
 //   loop/torch_rng                LibTorch's global CPU generator
 //   loop/train_smoothness         the episode tracker's smoothness sums
 //   loop/episode_actions<i>       env i's actions in its running episode
@@ -38,6 +39,9 @@ struct LoopCounters {
 // (acerac evaluate restores the agent alone).
 struct CheckpointParts {
     LoopCounters counters;
+    // Seconds of training so far, so results.csv's wall time runs on across a resume; NaN after
+    // loading a file that predates it.
+    double wall_time_s = 0;
     Agent* agent = nullptr;
     VecEnv* train_env = nullptr;
     // The eval env too: a Bullet env's reset depends on its history (its first reset differs,

@@ -30,10 +30,13 @@ const std::vector<std::string>& results_columns() {
 ResultsWriter::ResultsWriter(const std::string& run_dir)
     : table_(run_dir + "/results.csv", results_columns()) {}
 
-void ResultsWriter::resume_at(int64_t step) {
+LastEvalRow ResultsWriter::resume_at(int64_t step) {
     table_.load_existing();
     table_.keep_rows_until(static_cast<double>(step));
     table_.flush();
+    const std::vector<double> row = table_.last_row();  // results_columns() order
+    if (row.size() < 5) return {};
+    return {true, row[1], row[2], row[3], row[4]};
 }
 
 void ResultsWriter::write(int64_t step, const EvalResult& e, const SmoothnessStats& behaviour,

@@ -19,11 +19,18 @@ namespace acerac {
 // Column names of results.csv, in order. New columns go at the end: readers find them by name.
 const std::vector<std::string>& results_columns();
 
+// The last row kept when a run resumes: the progress line shows its return again, and a
+// checkpoint without its own wall time continues the clock from it.
+struct LastEvalRow {
+    bool present = false;
+    double return_mean = 0, return_std = 0, length_mean = 0, wall_time_s = 0;
+};
+
 class ResultsWriter {
   public:
     explicit ResultsWriter(const std::string& run_dir);
     // Resuming: the file's rows up to `step` (throws when its header is not results_columns()).
-    void resume_at(int64_t step);
+    LastEvalRow resume_at(int64_t step);
     // One evaluation row; `behaviour` is the smoothness of the training episodes since the
     // previous row.
     void write(int64_t step, const EvalResult& eval, const SmoothnessStats& behaviour,
