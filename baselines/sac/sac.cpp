@@ -202,7 +202,7 @@ torch::Tensor SacAgent::critic_target(const torch::Tensor& reward, const torch::
 }
 
 torch::Tensor SacAgent::critic_target(const Minibatch& batch) {
-    return critic_target(batch, next_action(batch));
+    return critic_target(batch, next_action(batch), alpha());
 }
 
 SquashedSample SacAgent::next_action(const Minibatch& batch) {
@@ -211,14 +211,15 @@ SquashedSample SacAgent::next_action(const Minibatch& batch) {
     return squashed_gaussian_sample(mean, log_std, batch.next_noise);
 }
 
-torch::Tensor SacAgent::critic_target(const Minibatch& batch, const SquashedSample& next) {
+torch::Tensor SacAgent::critic_target(const Minibatch& batch, const SquashedSample& next,
+                                      double alpha) {
     torch::NoGradGuard no_grad;
     // RLlib's no_done_at_end stored every step as not done: the target bootstraps everywhere.
     const torch::Tensor done = options_.bootstrap_at_termination()
                                    ? torch::zeros_like(batch.terminated)
                                    : batch.terminated;
     return soft_q_target(batch.reward, done, q1_target_->forward(batch.next_obs, next.action),
-                         q2_target_->forward(batch.next_obs, next.action), next.log_prob, alpha(),
+                         q2_target_->forward(batch.next_obs, next.action), next.log_prob, alpha,
                          options_.gamma(), options_.reward_scale());
 }
 
@@ -249,7 +250,9 @@ SacAgent::ActorResult SacAgent::actor_half(const Minibatch& batch, double alpha,
     actor_optimizer_->zero_grad();
     loss.backward({}, c10::nullopt, false, actor_->parameters());
     after_backward();
-    return {loss, pi.log_prob, torch::zeros({}), gradient_norm(actor_->parameters())};
+    ActorResult result{loss, pi.log_prob, torch::zeros({}), gradient_norm(actor_->parameters())};
+    actor_step(result);
+    return result;
 }
 
 // The temperature (eq. 18) learns from the actor half's samples of pi.
@@ -289,8 +292,8 @@ Metrics SacAgent::gradient_step() {
         // Every loss reads the step's starting weights. The actor half draws a' first and hands
         // it to the critic half, which meanwhile runs its own forward passes and then the target
         // critics; the critics' Adam step waits until the actor's backward has read their
-        // weights; the actor's Adam step comes after the split. The actor half is item 0: with
-        // one update thread it runs first and nothing waits.
+        // weights; the actor's own steps need not wait for anything. The actor half is item 0:
+        // with one update thread it runs first and nothing waits.
         std::promise<SquashedSample> next_drawn;
         std::promise<void> actor_backward_done;
         std::future<SquashedSample> next = next_drawn.get_future();
@@ -304,12 +307,11 @@ Metrics SacAgent::gradient_step() {
                 actor = actor_half(batch, alpha, [&] { signal.set_value(); });
             } else {
                 critic = critic_half(
-                    batch, [&] { return critic_target(batch, next.get()); },
+                    batch, [&] { return critic_target(batch, next.get(), alpha); },
                     [&] { critics_free.get(); });
             }
         });
     }
-    actor_step(actor);
 
     // Targets follow the online critics by Polyak averaging (this step counted from 1).
     if ((gradient_steps_done() + 1) % options_.target_update_interval() == 0) {

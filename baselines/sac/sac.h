@@ -190,15 +190,16 @@ class SacAgent : public OffPolicyAgent {
     };
     torch::Tensor critic_target(const Minibatch& batch);
     // The target's two parts: a' ~ pi(.|s') (from the actor's weights), then y (from the target
-    // critics' weights).
+    // critics' weights and the temperature `alpha` of the step's start).
     SquashedSample next_action(const Minibatch& batch);
-    torch::Tensor critic_target(const Minibatch& batch, const SquashedSample& next);
+    torch::Tensor critic_target(const Minibatch& batch, const SquashedSample& next, double alpha);
     // The critics' loss, backward and Adam step. `target` is called after the critics' forward
     // passes; `before_step` runs between backward and step.
     CriticResult critic_half(const Minibatch& batch, const std::function<torch::Tensor()>& target,
                              const std::function<void()>& before_step);
-    // The actor's loss and backward (its Adam step is actor_step, so the target may still read
-    // the actor's weights meanwhile); `after_backward` runs once the critics' weights are free.
+    // The actor's loss, backward and Adam step, then the temperature's. `after_backward` runs
+    // once the critics' weights are free; the step may follow at once, since a' was drawn
+    // before and the target reads alpha as a number.
     ActorResult actor_half(const Minibatch& batch, double alpha,
                            const std::function<void()>& after_backward);
     // The actor's Adam step, then the temperature's loss and step on the same log-probabilities.
