@@ -342,7 +342,14 @@ TEST_CASE("checkpoint: save, load into fresh parts, everything equal", "[trainin
     const torch::Tensor rng_before = at::detail::getDefaultCPUGenerator().get_state();
     checkpoint.load(agent_only);
     CHECK(agent_only.counters.step == 460);
+    CHECK(agent_only.wall_time_s == 12.75);
     CHECK(torch::equal(at::detail::getDefaultCPUGenerator().get_state(), rng_before));
+    // A wall time that is no clock reading counts as absent (the trainer falls back to
+    // results.csv) rather than failing the resume.
+    parts.wall_time_s = -3;
+    checkpoint.save(parts);
+    checkpoint.load(agent_only);
+    CHECK(std::isnan(agent_only.wall_time_s));
 }
 
 TEST_CASE("checkpoint: truncated, corrupt and other runs' files give one clear error",

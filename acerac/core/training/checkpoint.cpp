@@ -143,6 +143,8 @@ void Checkpoint::load(CheckpointParts& p) const {
         p.counters = {c[0], c[1], c[2], c[3], c[4]};
         torch::Tensor wall;
         p.wall_time_s = ar.try_read("loop/wall_time_s", wall) ? wall.item<double>() : std::nan("");
+        // Only a clock reading, not worth failing a resume for: a bad one counts as absent.
+        if (!(std::isfinite(p.wall_time_s) && p.wall_time_s >= 0)) p.wall_time_s = std::nan("");
         if (p.global_rng) {
             torch::Tensor rng;
             ar.read("loop/torch_rng", rng);
