@@ -147,7 +147,7 @@ class TrainingRun {
             out_.last_eval.return_std = last.return_std;
             out_.last_eval.length_mean = last.length_mean;
         }
-        // Files from before the checkpoint kept its wall time: the last evaluation's is a lower
+        // A checkpoint from before loop/wall_time_s: the last kept evaluation's time is a lower
         // bound.
         wall_before_s_ = !std::isnan(parts_.wall_time_s) ? parts_.wall_time_s
                          : last.present                  ? last.wall_time_s
