@@ -65,6 +65,9 @@ add_test(NAME plot_published COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_pl
 add_test(NAME report_browser COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_report.py
          $<TARGET_FILE:acerac>)
 add_test(NAME compare_noise COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_compare_noise.py)
+# The recorded runs the README quotes: complete, repeatable configs, the table equal to the data.
+add_test(NAME recorded_results COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_recorded_results.py
+         $<TARGET_FILE:acerac>)
 # Installed like a library: cmake --install, an out-of-tree algorithm via find_package(acerac).
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh
          ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

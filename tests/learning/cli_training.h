@@ -42,32 +42,10 @@ inline std::vector<std::pair<double, double>> read_results(const std::string& pa
     return rows;
 }
 
-// `acerac train --algo ALGO --env ENV --steps STEPS FLAGS` in a temporary run folder that is
-// removed afterwards (the log is kept, and named in the failure message, if training fails).
-inline TrainingRun train_with_cli(const std::string& algo, const std::string& env, int64_t steps,
-                                  const std::string& flags) {
-    namespace fs = std::filesystem;
-    const fs::path run_dir = fs::temp_directory_path() / ("acerac_learn_" + algo + "_" + env + "_" +
-                                                          std::to_string(::getpid()));
-    const std::string log = run_dir.string() + ".log";
-    fs::remove_all(run_dir);
-    const std::string cmd = std::string(ACERAC_CLI) + " train --algo " + algo + " --env " + env +
-                            " --steps " + std::to_string(steps) + " " + flags + " --run-dir " +
-                            run_dir.string() + " > " + log + " 2>&1";
-    const auto t0 = std::chrono::steady_clock::now();
-    INFO("log: " << log);
-    REQUIRE(std::system(cmd.c_str()) == 0);
-    TrainingRun run;
-    run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    run.evaluations = read_results((run_dir / "results.csv").string());
-    fs::remove_all(run_dir);
-    fs::remove(log);
-    return run;
-}
-
-// The runs of train_with_cli for each seed (`--seed S` is appended to flags), run concurrently,
-// one update thread and one BLAS thread each: the learning checks rest on several seeds, not on
-// one lucky one.
+// `acerac train --algo ALGO --env ENV --steps STEPS FLAGS --seed S` for each seed, run
+// concurrently, one update thread and one BLAS thread each (the learning checks rest on several
+// seeds, not on one lucky one), each in a temporary run folder that is removed afterwards (its log
+// is kept, and named in the failure message, if training fails).
 inline std::vector<TrainingRun> train_seeds_with_cli(const std::string& algo,
                                                      const std::string& env, int64_t steps,
                                                      const std::string& flags,

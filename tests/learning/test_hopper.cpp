@@ -1,40 +1,53 @@
-// Each algorithm on Hopper for 100k steps with the paper's settings (the default config files),
-// through `acerac train`, next to the published curves in reference/results.md. Hidden behind
-// [.slow]: one run takes 5-30 minutes on 2 cores.
+// Each agent learns Hopper through `acerac train` with its configs/Hopper.ini, on seeds 0 and 1
+// side by side (check_learns_hopper: on each seed the mean of the last three evaluations, 5
+// deterministic episodes every 10k steps, beats 1000, what standing still for 1000 steps earns).
+// Hidden behind [.slow]: a check takes 5-40 minutes on 2 cores. Each budget is one at which both
+// seeds were seen to hop (the measured figures below and in the README's Hopper table).
+// Run: build/release/tests/learning/test_learning "[hopper]"
 #include <catch2/catch.hpp>
 
 #include "tests/learning/cli_training.h"
 
 namespace {
 
-// Evaluates every 10k steps (5 deterministic episodes, as the paper) and checks the last one.
-// A random policy scores about 20 on Hopper and the initial deterministic policies 10-100; the
-// thresholds are well above that and well below the published figures at 0.1-0.25M steps.
-void hopper_100k(const std::string& algo, double threshold) {
-    const auto run = acerac::testing::train_with_cli(
-        algo, "Hopper", 100000, "--seed 0 --eval-every 10000 --checkpoint-every 0");
-    for (const auto& [step, ret] : run.evaluations) {
-        WARN(algo << " Hopper eval @ " << step << ": " << ret);
-    }
-    WARN(algo << " Hopper: 100000 steps in " << run.seconds << " s");
-    REQUIRE(run.evaluations.back().first == 100000);
-    CHECK(run.evaluations.back().second > threshold);
+// The older check, kept for SAC and ACER until their two-seed budgets are measured: seed 0 only,
+// 100k steps, the last evaluation above a threshold below standing still.
+void hopper_seed0_100k(const std::string& algo, double threshold) {
+    const auto runs = acerac::testing::train_seeds_with_cli(
+        algo, "Hopper", 100000, "--eval-every 10000 --checkpoint-every 0", {0});
+    WARN(algo << " Hopper seed 0:" << acerac::testing::format_curve(runs[0].evaluations));
+    REQUIRE(runs[0].evaluations.back().first == 100000);
+    CHECK(runs[0].evaluations.back().second > threshold);
 }
 
 }  // namespace
 
-TEST_CASE("ACERAC learns Hopper in 100k steps (paper: 1880 at 0.25M)", "[.slow][hopper][acerac]") {
-    // Standing still for 1000 steps scores about 1000 (the alive bonus); 1851 was reached here.
-    hopper_100k("acerac", 1200);
+// The paper's settings. Seeds 0 and 1: 1183 and 1538 (evaluations at 80k-100k: 1522, 1444, 584
+// and 1506, 1502, 1606; seed 1 scored 192, 560, 176 at 40k-60k). About 30 minutes.
+TEST_CASE("ACERAC learns Hopper in 100k steps on two seeds", "[.slow][hopper][acerac]") {
+    acerac::testing::check_learns_hopper("acerac", 100000);
+}
+
+// The paper's settings (KL stop after each epoch). Seeds 0 and 1: 1461 and 2030. PPO on Hopper is
+// bimodal over seeds early on: at 300k the same runs stood at 983 and 2007 (seed 0 scored 300-830
+// from 60k to 290k before it hopped), hence 500k; about 5 minutes per seed.
+TEST_CASE("PPO learns Hopper in 500k steps on two seeds", "[.slow][hopper][ppo]") {
+    acerac::testing::check_learns_hopper("ppo", 500000);
+}
+
+// The zoo's settings. Seeds 0 and 1: 1373 and 1835 (single evaluations swing: seed 0 once scored
+// 880 at 50k, 1416 at 60k, 867, 1080, 654, then 2385 at 100k).
+TEST_CASE("TD3 learns Hopper in 100k steps on two seeds", "[.slow][hopper][td3]") {
+    acerac::testing::check_learns_hopper("td3", 100000);
 }
 
 // SAC stood (about 900) from 60k steps and scored 620 at 100k here.
-TEST_CASE("SAC learns Hopper in 100k steps", "[.slow][hopper][sac]") { hopper_100k("sac", 400); }
-
-// 865 here; 60 when the KL stop still fired at the first minibatch over the target.
-TEST_CASE("PPO learns Hopper in 100k steps", "[.slow][hopper][ppo]") { hopper_100k("ppo", 500); }
+TEST_CASE("SAC learns Hopper in 100k steps (seed 0)", "[.slow][hopper][sac]") {
+    hopper_seed0_100k("sac", 400);
+}
 
 // ACER stood (850-890) from 30k steps and scored 762 at 100k here.
-TEST_CASE("ACER learns Hopper in 100k steps (paper: 1297 at 0.25M)", "[.slow][hopper][acer]") {
-    hopper_100k("acer", 500);
+TEST_CASE("ACER learns Hopper in 100k steps (seed 0; paper: 1297 at 0.25M)",
+          "[.slow][hopper][acer]") {
+    hopper_seed0_100k("acer", 500);
 }

@@ -234,11 +234,3 @@ TEST_CASE("TD3 with one seed gives identical first 1000 steps", "[td3][determini
 TEST_CASE("TD3 learns Pendulum (acerac train, median of 3 seeds)", "[td3][learning]") {
     acerac::testing::check_learns_pendulum("td3", 8000, 2000, -250);
 }
-
-// Through `acerac train` with configs/Hopper.ini (the zoo's settings), seeds 0 and 1 side by side,
-// 5 deterministic episodes every 10k steps; the mean of each seed's last three evaluations must
-// beat standing still (1000, the alive bonus). Single evaluations swing: seed 0 once scored 880
-// at 50k, 1416 at 60k, 867, 1080, 654, then 2385 at 100k.
-TEST_CASE("TD3 learns Hopper in 100k steps on two seeds", "[.slow][hopper][td3]") {
-    acerac::testing::check_learns_hopper("td3", 100000);
-}
