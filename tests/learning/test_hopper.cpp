@@ -29,7 +29,7 @@ TEST_CASE("ACERAC learns Hopper in 100k steps on two seeds", "[.slow][hopper][ac
 }
 
 // The paper's settings (KL stop after each epoch). Seeds 0 and 1: 1461 and 2030. PPO on Hopper is
-// bimodal over seeds early on: at 300k the same runs stood at 983 and 2007 (seed 0 scored 300-830
+// bimodal over seeds early on: at 300k the same runs averaged 983 and 2007 (seed 0 scored 217-825
 // from 60k to 290k before it hopped), hence 500k; about 5 minutes per seed.
 TEST_CASE("PPO learns Hopper in 500k steps on two seeds", "[.slow][hopper][ppo]") {
     acerac::testing::check_learns_hopper("ppo", 500000);
