@@ -3,19 +3,30 @@
 checkable: every run folder has a results.csv whose evaluations reach the steps of its config.ini,
 that config.ini is accepted by `acerac train --config ... --dry-run` (it repeats the run), and
 every row of the README's reduced-scale table equals the final evaluation of its run, with its
-published 0.25M figure as in experiments/published/acerac_release.csv and the ratio of the two.
+published 0.25M figure as in experiments/published/ and the ratio of the two.
 usage: test_recorded_results.py ACERAC_BINARY"""
-import csv
 import glob
+import importlib.util
 import os
 import re
 import subprocess
 import sys
+from importlib.machinery import SourceFileLoader
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 RESULTS = os.path.join(ROOT, "experiments", "results")
-RELEASE = os.path.join(ROOT, "experiments", "published", "acerac_release.csv")
 fails = 0
+
+
+def load_plot_module():
+    """scripts/plot as a module: its readers of results.csv, config.ini and the published CSVs."""
+    loader = SourceFileLoader("acerac_plot", os.path.join(ROOT, "scripts", "plot"))
+    module = importlib.util.module_from_spec(importlib.util.spec_from_loader("acerac_plot", loader))
+    loader.exec_module(module)
+    return module
+
+
+plot = load_plot_module()
 
 
 def check(ok, what):
@@ -24,39 +35,26 @@ def check(ok, what):
     fails += 0 if ok else 1
 
 
-def config_steps(path):
-    for line in open(path):
-        m = re.match(r"\s*steps\s*=\s*(\d+)\s*$", line)
-        if m:
-            return int(m.group(1))
-    return None
-
-
-def final_evaluation(results_csv):
-    rows = list(csv.DictReader(open(results_csv, newline="")))
-    return int(float(rows[-1]["time_step"])), float(rows[-1]["eval_return_mean"]), rows
-
-
 def check_run(binary, run):
     name = os.path.relpath(run, RESULTS)
     config = os.path.join(run, "config.ini")
     check(os.path.isfile(config), f"{name}: config.ini present")
     if not os.path.isfile(config):
         return
-    step, _, rows = final_evaluation(os.path.join(run, "results.csv"))
-    steps = [int(float(r["time_step"])) for r in rows]
+    steps = [int(r["time_step"]) for r in plot.read_results(os.path.join(run, "results.csv"))]
     check(steps == sorted(set(steps)), f"{name}: evaluation steps strictly increase")
-    check(step == config_steps(config), f"{name}: last evaluation at {step} = steps of config.ini")
+    check(str(steps[-1]) == plot.run_config(config).get("steps"),
+          f"{name}: last evaluation at {steps[-1]} = steps of config.ini")
     dry = subprocess.run([binary, "train", "--config", config, "--dry-run"],
                          capture_output=True, text=True)
     check(dry.returncode == 0, f"{name}: config.ini passes --dry-run ({dry.stderr.strip()[:200]})")
 
 
 def published_at(env, budget):
-    """(mean, spread) of the authors' later ACERAC at budget, from the published-results CSV."""
-    for r in csv.DictReader(open(RELEASE, newline="")):
-        if r["env"] == env and r["algo"] == "acerac" and int(r["budget_steps"]) == budget:
-            return float(r["return_mean"]), float(r["return_spread"])
+    """(mean, spread) of the authors' later ACERAC at budget, from experiments/published/."""
+    for r in plot.load_published(os.path.join(ROOT, "experiments", "published")):
+        if r["env"] == env and r["algo"] == "acerac" and r["budget_steps"] == budget:
+            return r["return_mean"], r["return_spread"]
     return None
 
 
@@ -88,7 +86,7 @@ def main():
     check(len(rows) == 8, f"README reduced-scale table: {len(rows)} rows with a number")
     for env, variant, ours, published, ratio in rows:
         run = os.path.join(RESULTS, "reduced_scale", variant, env, "acerac", "seed0")
-        _, final, _ = final_evaluation(os.path.join(run, "results.csv"))
+        final = plot.read_results(os.path.join(run, "results.csv"))[-1]["eval_return_mean"]
         check(ours == round(final), f"README {env} {variant}: {ours} = final evaluation {final:.1f}")
         check(published == published_at(env, 250000),
               f"README {env} {variant}: published {published} = the CSV's 0.25M figure")
