@@ -10,7 +10,7 @@
 
 namespace {
 
-// The older check, kept for SAC and ACER until their two-seed budgets are measured: seed 0 only,
+// The older check, kept for ACER until its two-seed budget is measured: seed 0 only,
 // 100k steps, the last evaluation above a threshold below standing still.
 void hopper_seed0_100k(const std::string& algo, double threshold) {
     const auto runs = acerac::testing::train_seeds_with_cli(
@@ -41,9 +41,13 @@ TEST_CASE("TD3 learns Hopper in 100k steps on two seeds", "[.slow][hopper][td3]"
     acerac::testing::check_learns_hopper("td3", 100000);
 }
 
-// SAC stood (about 900) from 60k steps and scored 620 at 100k here.
-TEST_CASE("SAC learns Hopper in 100k steps (seed 0)", "[.slow][hopper][sac]") {
-    hopper_seed0_100k("sac", 400);
+// The zoo's settings (--config-set zoo, docs/baselines.md#sac-with-the-zoos-settings), because
+// SAC stood still (about 900) with the others: the paper's Table 3 (configs/Hopper.ini) from 60k
+// to 100k on seed 0, RLlib's (--config-set rllib) from 20k to 60k (seed 0) and 50k (seed 1), when
+// those runs were stopped. Seeds 0 and 1: 1953 and 2407 (seed 0 fell within ~90 steps, 137-244,
+// until it hopped at 120k: 1934, 1987, 1826, 2045; seed 1 hopped at 60k). About 1 hour.
+TEST_CASE("SAC learns Hopper in 150k steps on two seeds", "[.slow][hopper][sac]") {
+    acerac::testing::check_learns_hopper("sac", 150000, 1000, "--config-set zoo");
 }
 
 // ACER stood (850-890) from 30k steps and scored 762 at 100k here.
