@@ -1,7 +1,8 @@
-// Each agent learns Hopper through `acerac train` with its configs/Hopper.ini, on seeds 0 and 1
-// side by side (check_learns_hopper: on each seed the mean of the last three evaluations, 5
-// deterministic episodes every 10k steps, beats 1000, what standing still for 1000 steps earns).
-// Hidden behind [.slow]: a check takes 5-40 minutes on 2 cores. Each budget is one at which both
+// Each agent learns Hopper through `acerac train` with its configs/Hopper.ini (SAC: its zoo set),
+// on seeds 0 and 1 side by side (check_learns_hopper: on each seed the mean of the last three
+// evaluations, 5 deterministic episodes every 10k steps, beats 1000, what standing still for 1000
+// steps earns).
+// Hidden behind [.slow]: a check takes 5-60 minutes on 2 cores. Each budget is one at which both
 // seeds were seen to hop (the measured figures below and in the README's Hopper table).
 // Run: build/release/tests/learning/test_learning "[hopper]"
 #include <catch2/catch.hpp>
