@@ -45,6 +45,11 @@ grep -q "run already complete\|resumed\|eval @ 400" "$tmp/local/logs/Pendulum_ra
     && [ -f "$tmp/local/Pendulum/random/seed1/DONE" ] && pass "unfinished run continued" || fail "unfinished run not continued"
 "$root/scripts/sweep" --algos random --envs Pendulum --seeds x --out "$tmp/bad" --bin "$bin" > /dev/null 2> "$tmp/err"
 [ $? -ne 0 ] && grep -q "bad seed 'x'" "$tmp/err" && pass "bad seed list rejected" || fail "bad seeds: $(cat "$tmp/err")"
+# A space-separated list leaves a stray word before --: refused by name, nothing started.
+"$root/scripts/sweep" --algos random --envs Pendulum --seeds 0 1 --out "$tmp/stray" --bin "$bin" \
+    -- --steps 400 > /dev/null 2> "$tmp/err"
+[ $? -eq 2 ] && grep -q "unexpected argument '1'" "$tmp/err" && [ ! -e "$tmp/stray" ] \
+    && pass "stray argument before -- named: $(cat "$tmp/err")" || fail "stray argument: $(cat "$tmp/err")"
 
 # --- validation before anything starts: each bad algo, env or forwarded option stops the sweep
 # with the run's own error (as `acerac train` prints it), exit 2, no folder, nothing submitted.
