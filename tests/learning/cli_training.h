@@ -120,13 +120,18 @@ inline void check_learns_pendulum(const std::string& algo, int64_t steps, int64_
     CHECK(median(finals) > threshold);
 }
 
+// A Hopper policy that stands for the 1000 steps of an episode scores up to about 1020: the alive
+// bonus (+1 per step) plus a little drift (seen while agents stood: SAC 900-920, ACER 1007-1016).
+// Beating 1100 takes forward progress.
+inline constexpr double kHopperMovingThreshold = 1100;
+
 // The Hopper check of the [.slow] runs: `acerac train` with the agent's configs/Hopper.ini (plus
-// extra_flags) on seeds 0 and 1 side by side, 5 deterministic episodes every 10k steps. Standing
-// still for the 1000 steps of an episode scores about 1000 (the alive bonus), so on each seed the
-// mean of the last three evaluations must beat `threshold` (1000: the robot moves forward).
-// Three, not one: single evaluations of one policy swing by +-700 on Hopper.
-inline void check_learns_hopper(const std::string& algo, int64_t steps, double threshold = 1000,
-                                const std::string& extra_flags = "") {
+// extra_flags) on seeds 0 and 1 side by side, 5 deterministic episodes every 10k steps. On each
+// seed the mean of the last three evaluations must beat `threshold` (by default: the robot moves
+// forward). Three, not one: single evaluations of one policy swing by +-700 on Hopper.
+inline void check_learns_hopper(const std::string& algo, int64_t steps,
+                                const std::string& extra_flags = "",
+                                double threshold = kHopperMovingThreshold) {
     const auto runs = train_seeds_with_cli(
         algo, "Hopper", steps, "--eval-every 10000 --checkpoint-every 0 " + extra_flags, {0, 1});
     for (size_t seed = 0; seed < runs.size(); ++seed) {

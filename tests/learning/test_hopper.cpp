@@ -1,7 +1,7 @@
 // Each agent learns Hopper through `acerac train` with its configs/Hopper.ini (SAC: its zoo set),
 // on seeds 0 and 1 side by side (check_learns_hopper: on each seed the mean of the last three
-// evaluations, 5 deterministic episodes every 10k steps, beats 1000, what standing still for 1000
-// steps earns).
+// evaluations, 5 deterministic episodes every 10k steps, beats 1100; standing still for the 1000
+// steps of an episode earns up to about 1020, cli_training.h).
 // Hidden behind [.slow]: a check takes 5-60 minutes on 2 cores. Each budget is one at which both
 // seeds were seen to hop (the measured figures below and in the README's Hopper table).
 // Run: build/release/tests/learning/test_learning "[hopper]"
@@ -24,7 +24,8 @@ void hopper_seed0_100k(const std::string& algo, double threshold) {
 }  // namespace
 
 // The paper's settings. Seeds 0 and 1: 1183 and 1538 (evaluations at 80k-100k: 1522, 1444, 584
-// and 1506, 1502, 1606; seed 1 scored 192, 560, 176 at 40k-60k). About 30 minutes.
+// and 1506, 1502, 1606; seed 1 scored 192, 560, 176 at 40k-60k). Seed 0 passes by 83, with one
+// fallen evaluation (584) among its three. About 30 minutes.
 TEST_CASE("ACERAC learns Hopper in 100k steps on two seeds", "[.slow][hopper][acerac]") {
     acerac::testing::check_learns_hopper("acerac", 100000);
 }
@@ -48,7 +49,7 @@ TEST_CASE("TD3 learns Hopper in 100k steps on two seeds", "[.slow][hopper][td3]"
 // those runs were stopped. Seeds 0 and 1: 1953 and 2407 (seed 0 fell within ~90 steps, 137-244,
 // until it hopped at 120k: 1934, 1987, 1826, 2045; seed 1 hopped at 60k). About 1 hour.
 TEST_CASE("SAC learns Hopper in 150k steps on two seeds", "[.slow][hopper][sac]") {
-    acerac::testing::check_learns_hopper("sac", 150000, 1000, "--config-set zoo");
+    acerac::testing::check_learns_hopper("sac", 150000, "--config-set zoo");
 }
 
 // ACER stood (850-890) from 30k steps and scored 762 at 100k here.
