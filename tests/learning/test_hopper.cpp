@@ -43,16 +43,15 @@ TEST_CASE("TD3 learns Hopper in 100k steps on two seeds", "[.slow][hopper][td3]"
     acerac::testing::check_learns_hopper("td3", 100000);
 }
 
-// The zoo's settings (--config-set zoo, docs/baselines.md#sac-with-the-zoos-settings), because
-// SAC stood still (about 900) with the others: the paper's Table 3 (configs/Hopper.ini) from 60k
-// to 100k on seed 0, RLlib's (--config-set rllib) from 20k to 60k (seed 0) and 50k (seed 1), when
-// those runs were stopped. Seeds 0 and 1: 1953 and 2407 (seed 0 fell within ~90 steps, 137-244,
-// until it hopped at 120k: 1934, 1987, 1826, 2045; seed 1 hopped at 60k). About 1 hour.
+// The zoo's settings (--config-set zoo, docs/baselines.md#sac-with-the-zoos-settings): SAC stood
+// still with the paper's Table 3 (configs/Hopper.ini; seed 0 about 900 at 60k-90k) and RLlib's
+// (--config-set rllib; 777-923 at 20k-60k). Seeds 0 and 1: 1953 and 2408 (seed 0 fell after
+// 85-181 steps until it hopped at 120k: 1934, 1987, 1826, 2045; seed 1 hopped at 60k). ~1 hour.
 TEST_CASE("SAC learns Hopper in 150k steps on two seeds", "[.slow][hopper][sac]") {
     acerac::testing::check_learns_hopper("sac", 150000, "--config-set zoo");
 }
 
-// ACER stood (850-890) from 30k steps and scored 762 at 100k here.
+// ACER stood (850-890) from 30k steps and scored 762 at 100k here (an older build).
 TEST_CASE("ACER learns Hopper in 100k steps (seed 0; paper: 1297 at 0.25M)",
           "[.slow][hopper][acer]") {
     hopper_seed0_100k("acer", 500);

@@ -50,6 +50,11 @@ grep -q "run already complete\|resumed\|eval @ 400" "$tmp/local/logs/Pendulum_ra
     -- --steps 400 > /dev/null 2> "$tmp/err"
 [ $? -eq 2 ] && grep -q "unexpected argument '1'" "$tmp/err" && [ ! -e "$tmp/stray" ] \
     && pass "stray argument before -- named: $(cat "$tmp/err")" || fail "stray argument: $(cat "$tmp/err")"
+"$root/scripts/sweep" --algos random --envs Pendulum --seeds 0 --out "$tmp/stray" --bin "$bin" \
+    --steps 400 > /dev/null 2> "$tmp/err"
+[ $? -eq 2 ] && grep -q "unknown option '--steps' (options for every acerac train go after --)" "$tmp/err" \
+    && [ ! -e "$tmp/stray" ] && pass "train option before -- named: $(cat "$tmp/err")" \
+    || fail "train option before --: $(cat "$tmp/err")"
 
 # --- validation before anything starts: each bad algo, env or forwarded option stops the sweep
 # with the run's own error (as `acerac train` prints it), exit 2, no folder, nothing submitted.
