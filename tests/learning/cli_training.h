@@ -121,7 +121,7 @@ inline void check_learns_pendulum(const std::string& algo, int64_t steps, int64_
 }
 
 // A Hopper policy that stands for the 1000 steps of an episode scores up to about 1020: the alive
-// bonus (+1 per step) plus a little drift (seen while agents stood: SAC 777-923, ACER 900-1018).
+// bonus (+1 per step) plus a little drift (seen while agents stood: SAC 777-923, ACER 900-1022).
 // Beating 1100 takes forward progress.
 inline constexpr double kHopperMovingThreshold = 1100;
 
