@@ -127,11 +127,10 @@ inline constexpr double kHopperMovingThreshold = 1100;
 
 // The Hopper check of the [.slow] runs: `acerac train` with the agent's configs/Hopper.ini (plus
 // extra_flags) on seeds 0 and 1 side by side, 5 deterministic episodes every 10k steps. On each
-// seed the mean of the last three evaluations must beat `threshold` (by default: the robot moves
-// forward). Three, not one: single evaluations of one policy swing by +-700 on Hopper.
+// seed the mean of the last three evaluations must beat kHopperMovingThreshold. Three, not one:
+// single evaluations of one policy swing by +-700 on Hopper.
 inline void check_learns_hopper(const std::string& algo, int64_t steps,
-                                const std::string& extra_flags = "",
-                                double threshold = kHopperMovingThreshold) {
+                                const std::string& extra_flags = "") {
     const auto runs = train_seeds_with_cli(
         algo, "Hopper", steps, "--eval-every 10000 --checkpoint-every 0 " + extra_flags, {0, 1});
     for (size_t seed = 0; seed < runs.size(); ++seed) {
@@ -142,8 +141,9 @@ inline void check_learns_hopper(const std::string& algo, int64_t steps,
         const double last3 =
             (evals.end()[-1].second + evals.end()[-2].second + evals.end()[-3].second) / 3;
         WARN(algo << " Hopper seed " << seed << ": mean of the last 3 evaluations " << last3
-                  << " (threshold " << threshold << "), " << runs[seed].seconds << " s");
-        CHECK(last3 > threshold);
+                  << " (threshold " << kHopperMovingThreshold << "), " << runs[seed].seconds
+                  << " s");
+        CHECK(last3 > kHopperMovingThreshold);
     }
 }
 
