@@ -2,26 +2,13 @@
 // on seeds 0 and 1 side by side (check_learns_hopper: on each seed the mean of the last three
 // evaluations, 5 deterministic episodes every 10k steps, beats 1100; standing still for the 1000
 // steps of an episode earns up to about 1020, cli_training.h).
-// Hidden behind [.slow]: a check takes 5-60 minutes on 2 cores. Each budget is one at which both
-// seeds were seen to hop (the measured figures below and in the README's Hopper table).
+// Hidden behind [.slow]: a check takes 5 minutes (PPO) to about 4 hours (ACER) on 2 cores. Each
+// budget is one at which both seeds were seen to hop (the measured figures below and in the
+// README's Hopper table).
 // Run: build/release/tests/learning/test_learning "[hopper]"
 #include <catch2/catch.hpp>
 
 #include "tests/learning/cli_training.h"
-
-namespace {
-
-// The older check, kept for ACER until its two-seed budget is measured: seed 0 only,
-// 100k steps, the last evaluation above a threshold below standing still.
-void hopper_seed0_100k(const std::string& algo, double threshold) {
-    const auto runs = acerac::testing::train_seeds_with_cli(
-        algo, "Hopper", 100000, "--eval-every 10000 --checkpoint-every 0", {0});
-    WARN(algo << " Hopper seed 0:" << acerac::testing::format_curve(runs[0].evaluations));
-    REQUIRE(runs[0].evaluations.back().first == 100000);
-    CHECK(runs[0].evaluations.back().second > threshold);
-}
-
-}  // namespace
 
 // The paper's settings. Seeds 0 and 1: 1183 and 1538 (evaluations at 80k-100k: 1522, 1444, 584
 // and 1506, 1502, 1606; seed 1 scored 192, 560, 176 at 40k-60k). Seed 0 passes by 83, with one
@@ -51,8 +38,11 @@ TEST_CASE("SAC learns Hopper in 150k steps on two seeds", "[.slow][hopper][sac]"
     acerac::testing::check_learns_hopper("sac", 150000, "--config-set zoo");
 }
 
-// ACER stood (850-890) from 30k steps and scored 762 at 100k here (an older build).
-TEST_CASE("ACER learns Hopper in 100k steps (seed 0; paper: 1297 at 0.25M)",
-          "[.slow][hopper][acer]") {
-    hopper_seed0_100k("acer", 500);
+// The paper's settings, which the release ran (docs/baselines.md#acer). Seeds 0 and 1: 2036 and
+// 1746 (evaluations at 480k-500k: 2028, 2090, 1989 and 1687, 1778, 1773). Both stood at about 1020
+// for long: seed 0 from 40k to 160k (then 1044-1748 to 370k, about 2000 from 380k); seed 1 from 70k
+// to 270k, then fell (158-949 from 280k to 380k) and hopped from 390k (1440). Hence 500k, 3.8
+// hours with the two seeds side by side.
+TEST_CASE("ACER learns Hopper in 500k steps on two seeds", "[.slow][hopper][acer]") {
+    acerac::testing::check_learns_hopper("acer", 500000);
 }
