@@ -27,6 +27,7 @@ add_library(acerac_core SHARED
     core/replay.cpp
     core/run_files.cpp
     core/smoothness.cpp
+    core/tensor_archive.cpp
     core/thread_pool.cpp
     core/time_scale.cpp
     core/trainer.cpp
@@ -40,7 +41,7 @@ add_library(acerac_core SHARED
     core/vec_env.cpp)
 add_library(acerac::core ALIAS acerac_core)
 target_link_libraries(acerac_core PUBLIC acerac::env_core acerac::torch spdlog::spdlog Threads::Threads
-    PRIVATE Eigen3::Eigen ${CMAKE_DL_LIBS})
+    PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json ZLIB::ZLIB ${CMAKE_DL_LIBS})
 # LibTorch headers dominate compile time; one precompiled header shared by every torch target.
 # No <target>_EXPORTS define (the core exports everything): with it the header could not be reused.
 set_target_properties(acerac_core PROPERTIES DEFINE_SYMBOL "")

@@ -5,6 +5,8 @@ find_package(Eigen3 REQUIRED NO_MODULE)  # libeigen3-dev
 find_package(CLI11 REQUIRED)          # libcli11-dev
 find_package(spdlog REQUIRED)         # libspdlog-dev
 find_package(tinyxml2 REQUIRED)       # libtinyxml2-dev (robot files)
+find_package(nlohmann_json 3 REQUIRED)  # nlohmann-json3-dev (checkpoint headers; the core's own)
+find_package(ZLIB REQUIRED)           # zlib1g-dev (CRC-32 of checkpoints)
 if(ACERAC_BUILD_TESTS)
     find_package(Catch2 2 REQUIRED)   # catch2 (v2, catch2/catch.hpp)
 endif()

@@ -65,6 +65,9 @@ add_test(NAME plot_published COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_pl
 add_test(NAME report_browser COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_report.py
          $<TARGET_FILE:acerac>)
 add_test(NAME compare_noise COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_compare_noise.py)
+# docs/checkpoints.md's Python reader, run on a real checkpoint.
+add_test(NAME checkpoint_numpy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_checkpoint_numpy.py
+         $<TARGET_FILE:acerac>)
 # The recorded runs the README quotes: complete, repeatable configs, the table equal to the data.
 add_test(NAME recorded_results COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_recorded_results.py
          $<TARGET_FILE:acerac>)

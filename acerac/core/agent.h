@@ -6,7 +6,6 @@
 // into the `acerac` program and tests and tells it where its per-env config files are.
 #pragma once
 
-#include <torch/serialize/archive.h>
 #include <torch/types.h>
 
 #include <functional>
@@ -19,6 +18,7 @@
 #include "acerac/core/metrics.h"
 #include "acerac/core/options.h"
 #include "acerac/core/seeding.h"
+#include "acerac/core/tensor_archive.h"
 #include "acerac/core/vec_env.h"
 
 namespace acerac {
@@ -59,8 +59,8 @@ class Agent {
     virtual Metrics update() = 0;
 
     // Everything needed to continue training exactly: networks, optimisers, replay, noise, RNG.
-    virtual void save(torch::serialize::OutputArchive& archive) const = 0;
-    virtual void load(torch::serialize::InputArchive& archive) = 0;
+    virtual void save(TensorArchive& archive) const = 0;
+    virtual void load(const TensorArchive& archive) = 0;
 };
 
 // Builds an agent with its initial parameters drawn from the parameter stream of context.seed:

@@ -1,60 +1,50 @@
-// Checkpoint helpers shared by the agents: a module or optimiser in a sub-archive under one key,
-// tensors read into fresh handles, and StateArchive, one list of a state used both to save and to
-// load it (so the two can never drift apart).
+// StateArchive, one list of a state used both to save it to a TensorArchive and to load it back
+// (so the two can never drift apart), with the checks a loaded value must pass (shape, dtype,
+// finite numbers) before it replaces a live one.
 #pragma once
 
 #include <torch/nn/module.h>
 #include <torch/optim/optimizer.h>
-#include <torch/serialize/input-archive.h>
-#include <torch/serialize/output-archive.h>
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "acerac/core/tensor_archive.h"
+
 namespace acerac {
 
-// obj.save(sub) into a sub-archive stored under `key` (modules and optimisers).
-template <typename T>
-void write_sub(torch::serialize::OutputArchive& archive, const std::string& key, const T& obj) {
-    torch::serialize::OutputArchive sub;
-    obj.save(sub);
-    archive.write(key, sub);
-}
-
-// obj.load(sub) from the sub-archive under `key`.
-template <typename T>
-void read_sub(torch::serialize::InputArchive& archive, const std::string& key, T& obj) {
-    torch::serialize::InputArchive sub;
-    archive.read(key, sub);
-    obj.load(sub);
-}
-
-// A fresh tensor per read: InputArchive::read re-points a defined tensor's storage, which would
-// silently alias whatever the handle held before.
-inline torch::Tensor read_tensor(torch::serialize::InputArchive& archive, const std::string& key) {
-    torch::Tensor t;
-    archive.read(key, t);
-    return t;
-}
+// A loaded value no healthy run writes (non-finite numbers where the state must be finite): the
+// file is damaged, and the checkpoint's loader names the way back (docs/checkpoints.md#checks).
+struct DamagedValue : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
 
 // Either writes or reads each named part it is given, in the order given. Keys follow
 // docs/glossary.md#checkpoint-keys (lower_snake words joined by '/').
 class StateArchive {
   public:
-    explicit StateArchive(torch::serialize::OutputArchive& out) : out_(&out) {}
-    explicit StateArchive(torch::serialize::InputArchive& in) : in_(&in) {}
-    // Collects the state's values instead (parameters, tensors, generator states, counters, parts
-    // as serialised bytes; not optimisers, whose archives name parameters by address): what two
-    // agents built alike must agree on.
+    // Saves into `out`, or loads from `in` (named, so a load can never be a save by overload).
+    static StateArchive writer(TensorArchive& out) {
+        StateArchive s;
+        s.out_ = &out;
+        return s;
+    }
+    static StateArchive reader(const TensorArchive& in) {
+        StateArchive s;
+        s.in_ = &in;
+        return s;
+    }
+    // Collects the state's values instead (parameters, tensors, generator states, counters, Adam's
+    // steps and moments, parts as serialised bytes): what two agents built alike must agree on.
     explicit StateArchive(std::vector<torch::Tensor>& collect) : collect_(&collect) {}
     bool saving() const { return out_ != nullptr; }
     bool collecting() const { return collect_ != nullptr; }
 
+    // Parameters and buffers under key/<name>; loaded in place after a shape and finiteness check.
     void module(const std::string& key, torch::nn::Module& m);
-    void optimizer(const std::string& key, torch::optim::Optimizer& o) {
-        if (collecting()) return;
-        saving() ? write_sub(*out_, key, o) : read_sub(*in_, key, o);
-    }
+    // An Adam optimiser's per-parameter state (step, moments) under key/group<g>/param<i>/.
+    void optimizer(const std::string& key, torch::optim::Optimizer& o);
     // Loaded in place: optimisers hold parameter tensors such as a learned log-std.
     void tensor(const std::string& key, torch::Tensor& t);
     void generator(const std::string& key, torch::Generator& g);
@@ -65,7 +55,7 @@ class StateArchive {
     template <typename T>
     void part(const std::string& prefix, T& obj) {
         if (collecting()) {
-            torch::serialize::OutputArchive scratch;
+            TensorArchive scratch;
             obj.save(scratch, prefix);
             collect_bytes(scratch);
             return;
@@ -78,23 +68,28 @@ class StateArchive {
         if (collecting()) {
             fill(*this);
         } else if (saving()) {
-            torch::serialize::OutputArchive sub;
-            StateArchive state(sub);
+            TensorArchive sub;
+            StateArchive state = writer(sub);
             fill(state);
             out_->write(key, sub);
         } else {
-            torch::serialize::InputArchive sub;
+            TensorArchive sub;
             in_->read(key, sub);
-            StateArchive state(sub);
-            fill(state);
+            StateArchive state = reader(sub);
+            try {
+                fill(state);
+            } catch (const DamagedValue& e) {  // named from the archive's root
+                throw DamagedValue(key + "/" + e.what());
+            }
         }
     }
 
   private:
-    void collect_bytes(torch::serialize::OutputArchive& archive);
+    StateArchive() = default;
+    void collect_bytes(const TensorArchive& archive);
 
-    torch::serialize::OutputArchive* out_ = nullptr;
-    torch::serialize::InputArchive* in_ = nullptr;
+    TensorArchive* out_ = nullptr;
+    const TensorArchive* in_ = nullptr;
     std::vector<torch::Tensor>* collect_ = nullptr;
 };
 

@@ -1,36 +1,23 @@
-// Reading a checkpoint file (torch's zip archive) safely: before torch reads it, its zip directory
-// is checked — every record inside the file, stored sizes consistent — and the memory its records
-// claim is compared with the memory available, so a truncated, corrupt or crafted file gives one
-// line instead of a crash, a hang or a huge allocation.
+// Reading a checkpoint file safely (docs/checkpoints.md): it must be a regular file whose size
+// fits in memory, not a checkpoint of the old torch-zip format, and then a well-formed
+// TensorArchive whose checksum matches; anything else gives one line, never a crash, a hang or a
+// huge allocation.
 #pragma once
 
-#include <torch/serialize/input-archive.h>
-
-#include <cstdint>
 #include <string>
+
+#include "acerac/core/tensor_archive.h"
 
 namespace acerac {
 
-struct CheckpointDirectory {
-    int64_t records = 0;    // files in the zip (one per tensor, plus the pickled structure)
-    double data_bytes = 0;  // their uncompressed sizes, what loading allocates
-};
-
-// Checks the zip directory of `bytes` (the whole file); throws std::runtime_error
-// "corrupt or truncated checkpoint NAME: reason".
-CheckpointDirectory check_checkpoint_bytes(const std::string& bytes, const std::string& name);
-
-// check_checkpoint_bytes, the memory check (std::invalid_argument when the records claim more
-// than is available), then archive.load_from; torch's own errors become std::runtime_error
-// "corrupt or truncated checkpoint PATH: ...".
-void load_checkpoint(torch::serialize::InputArchive& archive, const std::string& path);
-// Before `train --resume DIR`: DIR's checkpoint.pt (if any) passes check_checkpoint_bytes and fits
-// in memory, and its results.csv and progress.csv (if any) are well-formed rows of numbers, so a
-// bad file is reported at once, in one line, before the run starts.
-void check_resumable(const std::string& run_dir);
-
+// The file's archive; throws std::runtime_error "corrupt or truncated checkpoint PATH: reason",
+// "cannot read checkpoint PATH: reason" (not a regular file, unreadable) or "checkpoint PATH is in
+// the torch-zip format ...", and std::invalid_argument when it is larger than the memory available.
+TensorArchive load_checkpoint(const std::string& path);
 // The same from the file's bytes (`name` in messages).
-void load_checkpoint_bytes(torch::serialize::InputArchive& archive, const std::string& bytes,
-                           const std::string& name);
+TensorArchive load_checkpoint_bytes(const std::string& bytes, const std::string& name);
+
+// The previous checkpoint kept beside `path` (checkpoint.pt -> checkpoint.prev.pt).
+std::string previous_checkpoint_path(const std::string& path);
 
 }  // namespace acerac

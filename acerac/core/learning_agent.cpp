@@ -74,8 +74,8 @@ void LearningAgent::state(StateArchive& state) {
     state.nested("learner", [&](StateArchive& learner) { learner_state(learner); });
 }
 
-void LearningAgent::save(torch::serialize::OutputArchive& archive) const {
-    StateArchive saving(archive);
+void LearningAgent::save(TensorArchive& archive) const {
+    StateArchive saving = StateArchive::writer(archive);
     // The one state list serves both directions; when saving it only reads.
     const_cast<LearningAgent*>(this)->state(saving);
 }
@@ -87,8 +87,8 @@ std::vector<torch::Tensor> LearningAgent::state_values() {
     return values;
 }
 
-void LearningAgent::load(torch::serialize::InputArchive& archive) {
-    StateArchive loading(archive);
+void LearningAgent::load(const TensorArchive& archive) {
+    StateArchive loading = StateArchive::reader(archive);
     state(loading);
 }
 

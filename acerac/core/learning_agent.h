@@ -4,7 +4,6 @@
 // the values the algorithm remember()ed at acting time.
 #pragma once
 
-#include <torch/serialize/archive.h>
 #include <torch/types.h>
 
 #include <map>
@@ -15,6 +14,7 @@
 #include "acerac/core/agent.h"
 #include "acerac/core/archive.h"
 #include "acerac/core/replay.h"
+#include "acerac/core/tensor_archive.h"
 
 namespace acerac {
 
@@ -24,8 +24,8 @@ class LearningAgent : public Agent {
 
     // Streams, counters and remembered values, then the buffer (buffer_state) and the
     // algorithm's own state (learner_state, under "learner/").
-    void save(torch::serialize::OutputArchive& archive) const final;
-    void load(torch::serialize::InputArchive& archive) final;
+    void save(TensorArchive& archive) const final;
+    void load(const TensorArchive& archive) final;
     // Every value of that state (StateArchive's collecting mode), e.g. to compare two agents.
     std::vector<torch::Tensor> state_values();
 

@@ -9,7 +9,6 @@
 //   - the replay holds `buffer_size` transitions in all: each env column ceil(buffer_size / N).
 #pragma once
 
-#include <torch/serialize/archive.h>
 #include <torch/types.h>
 
 #include <vector>

@@ -3,7 +3,6 @@
 // checkpoints hold the partial rollout, the random streams and the counters.
 #pragma once
 
-#include <torch/serialize/archive.h>
 #include <torch/types.h>
 
 #include <vector>

@@ -68,8 +68,7 @@ void ReplayStorage::add(const std::vector<std::pair<std::string, torch::Tensor>>
     ++total_;
 }
 
-void ReplayStorage::save(torch::serialize::OutputArchive& archive,
-                         const std::string& prefix) const {
+void ReplayStorage::save(TensorArchive& archive, const std::string& prefix) const {
     for (size_t i = 0; i < specs_.size(); ++i) {
         // Only the filled rows: a young buffer checkpoints small. A copy, since torch saves a
         // view's whole storage (the narrowed rows alone were written as the full capacity).
@@ -79,7 +78,7 @@ void ReplayStorage::save(torch::serialize::OutputArchive& archive,
                                                       size_, cursor_, total_}));
 }
 
-void ReplayStorage::load(torch::serialize::InputArchive& archive, const std::string& prefix) {
+void ReplayStorage::load(const TensorArchive& archive, const std::string& prefix) {
     torch::Tensor counters;
     archive.read(prefix + "counters", counters);
     if (counters.numel() != 5) {

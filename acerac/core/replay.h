@@ -5,12 +5,13 @@
 // env (what window samplers need), whatever the number of envs.
 #pragma once
 
-#include <torch/serialize/archive.h>
 #include <torch/types.h>
 
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "acerac/core/tensor_archive.h"
 
 namespace acerac {
 
@@ -46,8 +47,8 @@ class ReplayStorage {
     int64_t total_added() const { return total_; }  // rows ever added
     int64_t transitions() const { return size_ * num_envs_; }
 
-    void save(torch::serialize::OutputArchive& archive, const std::string& prefix) const;
-    void load(torch::serialize::InputArchive& archive, const std::string& prefix);
+    void save(TensorArchive& archive, const std::string& prefix) const;
+    void load(const TensorArchive& archive, const std::string& prefix);
 
   private:
     int field_index(const std::string& name) const;

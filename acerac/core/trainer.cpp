@@ -131,6 +131,7 @@ class TrainingRun {
 
     // A new run: evaluation at step 0, then every eval_every steps.
     void start() {
+        if (!s_.start_line.empty()) s_.logger->info("{}", s_.start_line);
         parts_.counters = {0, 0, 0, o_.log_every(), o_.checkpoint_every()};
         train_env_->reset(static_cast<uint64_t>(o_.seed()));
         evaluate_now();
@@ -152,6 +153,7 @@ class TrainingRun {
         wall_before_s_ = !std::isnan(parts_.wall_time_s) ? parts_.wall_time_s
                          : last.present                  ? last.wall_time_s
                                                          : 0.0;
+        if (!s_.start_line.empty()) s_.logger->info("{}", s_.start_line);
         s_.logger->info("resumed from {} at step {} (last eval {:.1f})", checkpoint_.path(),
                         parts_.counters.step, out_.last_eval.return_mean);
     }

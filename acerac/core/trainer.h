@@ -89,6 +89,9 @@ struct TrainerSetup {
     std::string run_dir;  // must exist
     std::shared_ptr<spdlog::logger> logger;
     bool resume = false;  // continue from run_dir/checkpoint.pt if present
+    // The run's first log line (e.g. what runs where), logged once a resumed checkpoint has
+    // loaded: a checkpoint refused on resume is then the only line on the console.
+    std::string start_line;
     // Called after each evaluation with the step and the seed of its first episode (filming:
     // the CLI's --record-every). It must not change the agent's state.
     std::function<void(Agent& agent, int64_t step, uint64_t first_episode_seed)> after_evaluation;

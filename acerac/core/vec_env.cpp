@@ -116,7 +116,7 @@ const StepBatch& VecEnv::step(const torch::Tensor& actions) {
     return batch_;
 }
 
-void VecEnv::save(torch::serialize::OutputArchive& archive) const {
+void VecEnv::save(TensorArchive& archive) const {
     archive.write("num_envs", torch::tensor(static_cast<int64_t>(num_envs())));
     archive.write("obs", obs_);
     archive.write("episode_start", episode_start_);
@@ -134,7 +134,7 @@ void VecEnv::save(torch::serialize::OutputArchive& archive) const {
     }
 }
 
-void VecEnv::load(torch::serialize::InputArchive& archive) {
+void VecEnv::load(const TensorArchive& archive) {
     torch::Tensor n, ret, len;
     archive.read("num_envs", n);
     if (n.item<int64_t>() != num_envs()) {

@@ -12,13 +12,13 @@
 // generator, so a run is a pure function of the seed.
 #pragma once
 
-#include <torch/serialize/archive.h>
 #include <torch/types.h>
 
 #include <memory>
 #include <vector>
 
 #include "acerac/core/env.h"
+#include "acerac/core/tensor_archive.h"
 #include "acerac/core/thread_pool.h"
 
 namespace acerac {
@@ -59,8 +59,8 @@ class VecEnv {
 
     // The whole batch state (every env's state, current observations, episode statistics) for
     // checkpoints; throws std::runtime_error if an env cannot save its state.
-    void save(torch::serialize::OutputArchive& archive) const;
-    void load(torch::serialize::InputArchive& archive);
+    void save(TensorArchive& archive) const;
+    void load(const TensorArchive& archive);
 
     // Normalised action → env units for dimension j.
     double to_env_action(int j, double normalised) const {

@@ -29,12 +29,12 @@ torch::Tensor RandomAgent::act(const torch::Tensor& obs, const torch::Tensor&, A
     return actions;
 }
 
-void RandomAgent::save(torch::serialize::OutputArchive& archive) const {
+void RandomAgent::save(TensorArchive& archive) const {
     archive.write("rng/exploration", generator_.get_state());
 }
 
-void RandomAgent::load(torch::serialize::InputArchive& archive) {
-    generator_.set_state(read_tensor(archive, "rng/exploration"));
+void RandomAgent::load(const TensorArchive& archive) {
+    StateArchive::reader(archive).generator("rng/exploration", generator_);
 }
 
 ACERAC_REGISTER_AGENT("random", RandomAgent, RandomOptions, "uniform random actions (no learning)");

@@ -19,8 +19,8 @@ class RandomAgent : public Agent {
     void observe(const StepBatch&) override {}
     bool ready_to_update() const override { return false; }
     Metrics update() override { return {}; }
-    void save(torch::serialize::OutputArchive& archive) const override;
-    void load(torch::serialize::InputArchive& archive) override;
+    void save(TensorArchive& archive) const override;
+    void load(const TensorArchive& archive) override;
 
   private:
     int act_dim_;

@@ -3,7 +3,6 @@
 #include <filesystem>
 
 #include "acerac/core/agent.h"
-#include "acerac/core/checkpoint_file.h"
 #include "acerac/core/config_file.h"
 #include "acerac/core/env_registry.h"
 #include "acerac/core/strings.h"

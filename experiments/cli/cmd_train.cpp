@@ -15,7 +15,6 @@
 #include <set>
 
 #include "acerac/core/agent.h"
-#include "acerac/core/checkpoint_file.h"
 #include "acerac/core/compute_threads.h"
 #include "acerac/core/env_registry.h"
 #include "acerac/core/install_dirs.h"
@@ -25,6 +24,7 @@
 #include "acerac/core/strings.h"
 #include "acerac/core/time_scale.h"
 #include "acerac/core/trainer.h"
+#include "acerac/core/training/checkpoint.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
 #include "experiments/cli/recording.h"
@@ -224,8 +224,6 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     logger->set_pattern("[%Y-%m-%d %H:%M:%S] %v");
     // Every line reaches train.log at once: a killed run keeps its log up to the kill.
     logger->flush_on(spdlog::level::info);
-    logger->info("{} on {} (seed {}), {} steps → {}", args.algo, env_entry.name,
-                 args.options.seed(), args.options.steps(), run_dir);
 
     TrainerSetup setup;
     setup.options = args.options;
@@ -235,6 +233,8 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     setup.run_dir = run_dir;
     setup.logger = logger;
     setup.resume = !args.resume.empty();
+    setup.start_line = fmt::format("{} on {} (seed {}), {} steps → {}", args.algo, env_entry.name,
+                                   args.options.seed(), args.options.steps(), run_dir);
     if (args.options.record_every() > 0) setup.after_evaluation = filming(args, run_dir, logger);
     Trainer trainer(std::move(setup));
     TrainResult result = trainer.run();

@@ -27,17 +27,14 @@ acerac::AgentContext pendulum_context(int num_envs, uint64_t seed) {
 }
 
 // The agent's state as values: for learning agents every parameter, tensor, generator state,
-// counter and buffer (optimiser archives name parameters by address, so their bytes differ between
-// equal agents); for others the bytes of their checkpoint.
+// counter, optimiser moment and buffer; for others the bytes of their checkpoint.
 std::vector<torch::Tensor> state_of(acerac::Agent& agent) {
     if (auto* learning = dynamic_cast<acerac::LearningAgent*>(&agent)) {
         return learning->state_values();
     }
-    torch::serialize::OutputArchive out;
+    acerac::TensorArchive out;
     agent.save(out);
-    std::ostringstream bytes;
-    out.save_to(bytes);
-    const std::string s = bytes.str();
+    const std::string s = out.to_bytes();
     return {torch::from_blob(const_cast<char*>(s.data()), {static_cast<int64_t>(s.size())},
                              torch::kUInt8)
                 .clone()};

@@ -271,14 +271,10 @@ TEST_CASE("AR(1) noise: the first step counts as an episode start; save/load con
     auto first_b = b.sample(torch::ones({3}, torch::kBool)).clone();
     CHECK(torch::equal(first_a, first_b));
 
-    torch::serialize::OutputArchive out;
+    acerac::TensorArchive out;
     a.save(out, "n/");
-    std::stringstream buffer;
-    out.save_to(buffer);
     Ar1Noise c(3, 2, 0.5, 0.4, gen(999));
-    torch::serialize::InputArchive in;
-    in.load_from(buffer);
-    c.load(in, "n/");
+    c.load(acerac::TensorArchive::from_bytes(out.to_bytes(), "noise test"), "n/");
     auto cont = torch::tensor({false, true, false});
     for (int t = 0; t < 5; ++t) CHECK(torch::equal(a.sample(cont), c.sample(cont)));
 }

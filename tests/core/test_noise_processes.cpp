@@ -255,12 +255,9 @@ TEST_CASE("noise processes: one seed, one sequence; checkpoints continue mid-epi
         }
         CHECK(differs);
         // Mid-episode (and mid-chunk) save, load into a process of another seed, continue.
-        torch::serialize::OutputArchive out;
+        acerac::TensorArchive out;
         a->save(out, "noise/");
-        std::stringstream bytes;
-        out.save_to(bytes);
-        torch::serialize::InputArchive in;
-        in.load_from(bytes);
+        const auto in = acerac::TensorArchive::from_bytes(out.to_bytes(), "noise test");
         auto c = noise_of(o, 3, 2, 999);
         c->load(in, "noise/");
         CHECK(torch::equal(c->last(), a->last()));
@@ -272,12 +269,9 @@ TEST_CASE("noise processes: one seed, one sequence; checkpoints continue mid-epi
     // A checkpoint of another shape is refused with one clear line.
     auto small = noise_of(NoiseOptions().noise("ar1"), 2, 1, 0);
     small->sample(trues(2));
-    torch::serialize::OutputArchive out;
+    acerac::TensorArchive out;
     small->save(out, "noise/");
-    std::stringstream bytes;
-    out.save_to(bytes);
-    torch::serialize::InputArchive in;
-    in.load_from(bytes);
+    const auto in = acerac::TensorArchive::from_bytes(out.to_bytes(), "noise test");
     auto big = noise_of(NoiseOptions().noise("ar1"), 3, 1, 0);
     CHECK_THROWS_WITH(big->load(in, "noise/"), Catch::Contains("noise checkpoint: 'noise/xi'"));
 }

@@ -40,13 +40,10 @@ TEST_CASE("ReplayStorage keeps env columns and wraps around", "[replay]") {
 TEST_CASE("ReplayStorage round-trips through an archive", "[replay]") {
     auto r = make(5, 3);
     for (int t = 0; t < 7; ++t) add_step(r, t, 3);
-    torch::serialize::OutputArchive out;
+    acerac::TensorArchive out;
     r.save(out, "replay/");
-    std::ostringstream bytes;
-    out.save_to(bytes);
-    std::istringstream in_bytes(bytes.str());
-    torch::serialize::InputArchive in;
-    in.load_from(in_bytes);
+    const std::string bytes = out.to_bytes();
+    const auto in = acerac::TensorArchive::from_bytes(bytes, "replay test");
     auto q = make(5, 3);
     q.load(in, "replay/");
     CHECK(q.size() == r.size());
@@ -54,10 +51,7 @@ TEST_CASE("ReplayStorage round-trips through an archive", "[replay]") {
     CHECK(torch::equal(q.field("obs"), r.field("obs")));
     CHECK(torch::equal(q.field("done"), r.field("done")));
     auto wrong = make(6, 3);
-    std::istringstream again(bytes.str());
-    torch::serialize::InputArchive in2;
-    in2.load_from(again);
-    CHECK_THROWS_WITH(wrong.load(in2, "replay/"), Catch::Contains("capacity"));
+    CHECK_THROWS_WITH(wrong.load(in, "replay/"), Catch::Contains("capacity"));
 }
 
 TEST_CASE("UniformSampler draws only filled transitions, all of them", "[replay]") {

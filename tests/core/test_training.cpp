@@ -46,6 +46,7 @@ using acerac::ResultsWriter;
 using acerac::SmoothnessStats;
 using acerac::StepBatch;
 using acerac::StepOutcome;
+using acerac::TensorArchive;
 using acerac::VecEnv;
 using acerac::write_file_atomic;
 using acerac::testing::CountingEnv;
@@ -103,11 +104,11 @@ class ConstantAgent : public Agent {
     void observe(const StepBatch&) override { ++observed_; }
     bool ready_to_update() const override { return false; }
     Metrics update() override { return {}; }
-    void save(torch::serialize::OutputArchive& ar) const override {
+    void save(TensorArchive& ar) const override {
         ar.write("value", torch::tensor(value_));
         ar.write("observed", torch::tensor(observed_));
     }
-    void load(torch::serialize::InputArchive& ar) override {
+    void load(const TensorArchive& ar) override {
         torch::Tensor v, n;
         ar.read("value", v);
         ar.read("observed", n);
@@ -382,7 +383,8 @@ TEST_CASE("checkpoint: truncated, corrupt and other runs' files give one clear e
     }
     SECTION("missing file") {
         fs::remove(path);
-        CHECK_THROWS_WITH(load("const", "SeedLength", parts), "cannot read checkpoint " + path);
+        CHECK_THROWS_WITH(load("const", "SeedLength", parts),
+                          Catch::StartsWith("cannot read checkpoint " + path + ": "));
     }
     SECTION("another run's") {
         CHECK_THROWS_WITH(
@@ -411,9 +413,9 @@ TEST_CASE("checkpoint: the older layout (3 smoothness sums, no ended episodes) s
     env->reset(0);
     ConstantAgent agent(2, 0.75f);
     // The keys as the trainer wrote them before the mean frequency and the ended episodes.
-    torch::serialize::OutputArchive ar, env_ar, agent_ar;
-    ar.write("meta/algo", c10::IValue(std::string("const")));
-    ar.write("meta/env", c10::IValue(std::string("SeedLength")));
+    TensorArchive ar, env_ar, agent_ar;
+    ar.write("meta/algo", std::string("const"));
+    ar.write("meta/env", std::string("SeedLength"));
     ar.write("loop/counters",
              torch::tensor({int64_t{40}, int64_t{2}, int64_t{60}, int64_t{50}, int64_t{80}}));
     ar.write("loop/torch_rng", at::detail::getDefaultCPUGenerator().get_state());
@@ -423,7 +425,7 @@ TEST_CASE("checkpoint: the older layout (3 smoothness sums, no ended episodes) s
     ar.write("train_env", env_ar);
     agent.save(agent_ar);
     ar.write("agent", agent_ar);
-    ar.save_to(path);
+    write_file_atomic(path, ar.to_bytes());
 
     ConstantAgent fresh(2, 0.0f);
     auto env2 = seed_length_env(1);

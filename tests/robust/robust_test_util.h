@@ -1,4 +1,5 @@
-// Shared by the robustness tests: temporary folders, files, and a real checkpoint to corrupt.
+// Shared by the robustness tests: temporary folders, files, and a real checkpoint to corrupt
+// (docs/checkpoints.md#format), with helpers that change it past its checksum.
 #pragma once
 
 #include <torch/torch.h>
@@ -15,7 +16,9 @@
 
 #include "acerac/core/agent.h"
 #include "acerac/core/config_file.h"
+#include "acerac/core/tensor_archive.h"
 #include "acerac/core/trainer.h"
+#include "acerac/core/training/checkpoint.h"
 #include "acerac/core/vec_env.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
@@ -60,8 +63,10 @@ struct SmallRun {
         acerac::TrainOptions options;
         auto factory = acerac::agent_registry().get(algo).make_factory();
         acerac::cli::bind_options(&app, options, *factory);
+        // Small networks: small files, so the fuzz cases try many inputs.
         const std::string config =
-            algo == "ppo" ? "horizon = 64\n" : "buffer-size = 500\nlearning-starts = 20\n";
+            std::string("hidden = 16,16\n") +
+            (algo == "ppo" ? "horizon = 64\n" : "buffer-size = 500\nlearning-starts = 20\n");
         acerac::cli::apply_config(&app, acerac::parse_config(config, "small.ini"),
                                   acerac::cli::renamed_options(options, factory.get()));
         env = acerac::make_vec_env(env_name, {}, 1, 1);
@@ -75,20 +80,29 @@ struct SmallRun {
         }
     }
 
-    // The trainer's checkpoint layout (acerac/core/trainer.cpp): meta, loop counters, envs, agent.
+    // The checkpoint file the trainer writes for this run (acerac/core/training/checkpoint.h),
+    // with no clock reading and no global generator in it, so the same run always gives the same
+    // bytes (the fuzz cases mutate it and must be repeatable).
     std::string checkpoint() const {
-        torch::serialize::OutputArchive ar, env_ar, agent_ar;
-        ar.write("meta/algo", c10::IValue(algo));
-        ar.write("meta/env", c10::IValue(env_name));
-        ar.write("loop/counters", torch::tensor({int64_t{100}, int64_t{1}, int64_t{200},
-                                                 int64_t{110}, int64_t{300}}));
-        env->save(env_ar);
-        ar.write("train_env", env_ar);
-        agent->save(agent_ar);
-        ar.write("agent", agent_ar);
-        std::ostringstream bytes;
-        ar.save_to(bytes);
-        return bytes.str();
+        TempDir dir;
+        const std::string path = dir.path + "/checkpoint.pt";
+        acerac::CheckpointParts parts;
+        parts.counters = {100, 1, 200, 110, 300};
+        parts.wall_time_s = 0;
+        parts.agent = agent.get();
+        parts.train_env = env.get();
+        parts.global_rng = false;
+        acerac::Checkpoint(path, algo, env_name).save(parts);
+        return slurp(path);
+    }
+
+    // Loads the checkpoint file at `path` into this run's agent and envs, as --resume does.
+    void load(const std::string& path) {
+        acerac::CheckpointParts parts;
+        parts.agent = agent.get();
+        parts.train_env = env.get();
+        parts.global_rng = false;
+        acerac::Checkpoint(path, algo, env_name).load(parts);
     }
 };
 
@@ -97,31 +111,37 @@ inline std::string sample_checkpoint() {
     return bytes;
 }
 
-inline uint32_t get32(const std::string& s, size_t at) {
-    uint32_t v = 0;
-    for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(s[at + i]);
+inline uint64_t get64(const std::string& s, size_t at) {
+    uint64_t v = 0;
+    for (int i = 7; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(s[at + i]);
     return v;
 }
 inline void put32(std::string& s, size_t at, uint32_t v) {
     for (int i = 0; i < 4; ++i) s[at + i] = static_cast<char>((v >> (8 * i)) & 0xFF);
 }
 
-// The checkpoint with its first tensor record's directory entry claiming `size` bytes
-// (uncompressed; the stored size too when both is set).
-inline std::string with_claimed_size(std::string zip, uint32_t size, bool both = false) {
-    const size_t dir = zip.rfind(std::string("PK\x01\x02", 4));
-    // The directory's entries: find one whose name holds "/data/" (a tensor's bytes).
-    for (size_t at = zip.find(std::string("PK\x01\x02", 4)); at != std::string::npos && at <= dir;
-         at = zip.find(std::string("PK\x01\x02", 4), at + 4)) {
-        const size_t name_len = static_cast<unsigned char>(zip[at + 28]) |
-                                (static_cast<unsigned char>(zip[at + 29]) << 8);
-        if (zip.compare(at + 46, name_len, "") == 0) continue;
-        if (zip.substr(at + 46, name_len).find("/data/") == std::string::npos) continue;
-        put32(zip, at + 24, size);
-        if (both) put32(zip, at + 20, size);
-        return zip;
-    }
-    throw std::runtime_error("no tensor record in the checkpoint");
+// The checkpoint's JSON header (docs/checkpoints.md#format).
+inline std::string header_of(const std::string& file) { return file.substr(8, get64(file, 0)); }
+
+// The file with its trailing CRC-32 recomputed, so a change reaches the parser past the checksum.
+inline std::string resealed(std::string file) {
+    if (file.size() >= 4)
+        put32(file, file.size() - 4, acerac::crc32_of(file.data(), file.size() - 4));
+    return file;
+}
+
+// The file with another header (its length updated, the data kept, the checksum resealed).
+inline std::string with_header(const std::string& file, const std::string& header) {
+    std::string out(8, '\0');
+    for (int i = 0; i < 8; ++i) out[i] = static_cast<char>((header.size() >> (8 * i)) & 0xFF);
+    return resealed(out + header + file.substr(8 + get64(file, 0)));
+}
+
+// `text` with its first `from` replaced by `to` (throws when `from` is absent).
+inline std::string replaced(std::string text, const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    if (at == std::string::npos) throw std::runtime_error("no '" + from + "' in the text");
+    return text.replace(at, from.size(), to);
 }
 
 }  // namespace robust_test

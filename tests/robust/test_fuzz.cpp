@@ -1,11 +1,13 @@
 // Seeded mutation fuzzing of every reader: the config reader (with the CLI's option binding), the
-// CSV reader, the MJCF robot loader and the checkpoint loader (zip directory check, torch's
-// reader, the env's and the agent's state loaders). Each mutated input must be accepted or
+// CSV reader, the MJCF robot loader and the checkpoint loader (checksum, header and layout
+// checks, the env's and the agent's state loaders), each on fixed inputs so that a commit always
+// passes or always fails. Each mutated input must be accepted or
 // rejected with an exception the CLI turns into one line and exit code 2 (std::invalid_argument,
 // std::runtime_error; c10::Error where the callers wrap it) — never a crash, a hang or another
 // exception type. Inputs that once broke a reader are kept in corpus/ and replayed first.
 //
-// ACERAC_FUZZ_SCALE multiplies the iteration counts (default 1: ~1 min in all on the CI machine).
+// ACERAC_FUZZ_SCALE multiplies the iteration counts (default 1: ~1 min in all on the CI machine);
+// ACERAC_FUZZ_SEED (default 0) selects another set of mutations of the same inputs.
 #include <BulletCollision/CollisionShapes/btCollisionShape.h>
 #include <torch/torch.h>
 
@@ -14,11 +16,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <set>
 #include <typeinfo>
 
-#include "acerac/core/checkpoint_file.h"
 #include "acerac/core/config_file.h"
 #include "acerac/core/csv_reader.h"
 #include "envs/bullet/mjcf_loader.h"
@@ -32,6 +34,12 @@ int scaled(int n) {
     const char* s = std::getenv("ACERAC_FUZZ_SCALE");
     const double k = s ? std::atof(s) : 1.0;
     return std::max(1, static_cast<int>(n * (k > 0 ? k : 1.0)));
+}
+
+// ACERAC_FUZZ_SEED picks another set of mutations (default 0: the set CI tries).
+uint64_t fuzz_seed(uint64_t base) {
+    const char* s = std::getenv("ACERAC_FUZZ_SEED");
+    return base + 1000003ULL * (s ? std::strtoull(s, nullptr, 10) : 0);
 }
 
 // Byte- and token-level mutations; tokens are the characters and words the formats care about.
@@ -200,7 +208,8 @@ TEST_CASE("fuzz: config reader and option binding", "[robust][fuzz]") {
         for (auto& f : files_under(src + dir, ".ini")) seeds.push_back(f);
     }
     REQUIRE(seeds.size() >= 10);
-    Mutator m(1, {"steps", "seed", "hidden", "buffer-size", "time-scale", "[train]", "true"});
+    Mutator m(fuzz_seed(1),
+              {"steps", "seed", "hidden", "buffer-size", "time-scale", "[train]", "true"});
     Tally tally;
     auto check = [](const std::string& text) {
         const acerac::ConfigFile file = acerac::parse_config(text, "fuzz.ini");
@@ -235,7 +244,7 @@ TEST_CASE("fuzz: CSV reader", "[robust][fuzz]") {
     }
     seeds.push_back("time_step,eval_return_mean,x\n0,-1.5,nan\n100,2,inf\n");
     REQUIRE(seeds.size() >= 10);
-    Mutator m(2, {"a_0", "a_1", ",,", "1,2,3"});
+    Mutator m(fuzz_seed(2), {"a_0", "a_1", ",,", "1,2,3"});
     Tally tally;
     auto check = [](const std::string& text) {
         const acerac::CsvData d = acerac::parse_csv(text, "fuzz.csv");
@@ -257,10 +266,10 @@ TEST_CASE("fuzz: CSV reader", "[robust][fuzz]") {
 TEST_CASE("fuzz: MJCF robot loader", "[robust][fuzz]") {
     const auto seeds = files_under(acerac::envs::bullet::robot_dir(), ".xml");
     REQUIRE(seeds.size() == 4);
-    Mutator m(3, {"<body>", "</body>", "<geom/>", "<joint/>", "fromto=\"0 0 0 0 0 0\"",
-                  "size=\"0\"", "range=\"5 -5\"", "type=\"slide\"", "type=\"free\"",
-                  "<default><geom size=\"-1\"/></default>", "limited=\"maybe\"", "axis=\"0 0 0\"",
-                  "pos=\"nan 0 0\""});
+    Mutator m(fuzz_seed(3), {"<body>", "</body>", "<geom/>", "<joint/>", "fromto=\"0 0 0 0 0 0\"",
+                             "size=\"0\"", "range=\"5 -5\"", "type=\"slide\"", "type=\"free\"",
+                             "<default><geom size=\"-1\"/></default>", "limited=\"maybe\"",
+                             "axis=\"0 0 0\"", "pos=\"nan 0 0\""});
     Tally tally;
     auto check = [](const std::string& text) {
         const auto model = acerac::envs::bullet::load_robot_text(text, "fuzz.xml");
@@ -278,47 +287,29 @@ TEST_CASE("fuzz: MJCF robot loader", "[robust][fuzz]") {
 
 namespace {
 
-uint32_t crc32(const std::string& s, size_t begin, size_t size) {
-    uint32_t c = 0xFFFFFFFFu;
-    for (size_t i = begin; i < begin + size; ++i) {
-        c ^= static_cast<unsigned char>(s[i]);
-        for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+// The checkpoint with its JSON header mutated, or with 1-4 bytes changed inside one record (its
+// length kept, so the layout stays valid), the header length and the checksum made consistent
+// again: the change reaches the parser and the state loaders instead of failing the checksum.
+// Half the record changes go to records that are not floats (counters, generator and env states).
+std::string mutate_inside(const std::string& file, Mutator& m, bool header) {
+    const std::string head = robust_test::header_of(file);
+    if (header) return robust_test::with_header(file, m.mutate(head));
+    std::vector<std::pair<uint64_t, uint64_t>> all, structure;
+    const nlohmann::json records = nlohmann::json::parse(head);
+    for (const auto& [key, entry] : records.items()) {
+        if (key == "__metadata__" || key == "crc32") continue;
+        const auto span = std::make_pair(entry["data_offsets"][0].get<uint64_t>(),
+                                         entry["data_offsets"][1].get<uint64_t>());
+        if (span.second == span.first) continue;
+        all.push_back(span);
+        if (entry["dtype"] != "F32" && entry["dtype"] != "F64") structure.push_back(span);
     }
-    return ~c;
-}
-
-// A mutation inside one stored record of the zip (its CRC fixed in both headers), so the bytes
-// reach torch's unpickler and tensor readers instead of failing the checksum.
-std::string mutate_record(const std::string& zip, Mutator& m) {
-    std::vector<size_t> entries;
-    for (size_t at = zip.find(std::string("PK\x01\x02", 4)); at != std::string::npos;
-         at = zip.find(std::string("PK\x01\x02", 4), at + 4))
-        entries.push_back(at);
-    if (entries.empty()) return zip;
-    // Half the time one of the structure records (pickles, class definitions, version) rather
-    // than a tensor's bytes, which are most records.
-    std::vector<size_t> structure;
-    for (size_t at : entries) {
-        const size_t n = static_cast<unsigned char>(zip[at + 28]) |
-                         (static_cast<unsigned char>(zip[at + 29]) << 8);
-        if (zip.substr(at + 46, n).find("/data/") == std::string::npos) structure.push_back(at);
-    }
-    const std::vector<size_t>& from = !structure.empty() && m.pick(2) ? structure : entries;
-    const size_t entry = from[m.pick(from.size())];
-    const uint32_t size = robust_test::get32(zip, entry + 20);
-    const size_t local = robust_test::get32(zip, entry + 42);
-    if (local + 30 > zip.size()) return zip;
-    auto u16 = [&](size_t at) {
-        return static_cast<size_t>(static_cast<unsigned char>(zip[at]) |
-                                   (static_cast<unsigned char>(zip[at + 1]) << 8));
-    };
-    const size_t data = local + 30 + u16(local + 26) + u16(local + 28);
-    if (data + size > zip.size() || size == 0) return zip;
-    std::string out = zip;
-    // Same length, so every offset stays valid: flip, set or copy bytes inside the record.
-    const int changes = 1 + static_cast<int>(m.pick(4));
-    for (int k = 0; k < changes; ++k) {
-        const size_t at = data + m.pick(size);
+    const auto& from = !structure.empty() && m.pick(2) ? structure : all;
+    const auto [begin, end] = from[m.pick(from.size())];
+    std::string out = file;
+    const size_t data = 8 + head.size();
+    for (int k = 0, n = 1 + static_cast<int>(m.pick(4)); k < n; ++k) {
+        const size_t at = data + begin + m.pick(end - begin);
         switch (m.pick(3)) {
             case 0:
                 out[at] = static_cast<char>(out[at] ^ (1 << m.pick(8)));
@@ -327,70 +318,69 @@ std::string mutate_record(const std::string& zip, Mutator& m) {
                 out[at] = static_cast<char>(m.pick(256));
                 break;
             default:
-                out[at] = static_cast<char>("\x00\x01\x7f\x80\xff()KJMNQRX]}q"[m.pick(16)]);
+                out[at] = "\x00\x01\x7f\x80\xff"[m.pick(5)];
         }
     }
-    const uint32_t crc = crc32(out, data, size);
-    robust_test::put32(out, local + 14, crc);
-    robust_test::put32(out, entry + 16, crc);
-    return out;
+    return robust_test::resealed(out);
 }
 
 }  // namespace
 
-TEST_CASE("fuzz: checkpoint loader (zip, torch's reader, env and agent state)", "[robust][fuzz]") {
+TEST_CASE("fuzz: checkpoint loader (format, checksum, env and agent state)", "[robust][fuzz]") {
     for (const auto& [algo, env_name] : std::vector<std::pair<std::string, std::string>>{
              {"sac", "Hopper"}, {"acerac", "Pendulum"}, {"ppo", "Pendulum"}}) {
         SECTION(algo + " on " + env_name) {
-            robust_test::SmallRun run(algo, env_name, 80);
-            const std::string seed = run.checkpoint();
+            const std::string seed = robust_test::SmallRun(algo, env_name, 80).checkpoint();
+            // Repeatable: the same run writes the same bytes (no clock, no addresses), so one
+            // commit and one ACERAC_FUZZ_SEED always try the same inputs.
+            REQUIRE(robust_test::SmallRun(algo, env_name, 80).checkpoint() == seed);
             // A second agent and env to load into, as `--resume` does.
             robust_test::SmallRun target(algo, env_name, 0);
-            Mutator m(4, {"PK\x03\x04", "PK\x01\x02", "PK\x05\x06", "data.pkl"});
+            robust_test::TempDir dir;
+            const std::string path = dir.path + "/checkpoint.pt";
+            Mutator m(fuzz_seed(4), {"\"dtype\"", "\"shape\"", "\"data_offsets\"", "\"F32\"",
+                                     "\"F64\"", "\"I64\"", "\"U8\"", "\"BOOL\"", "[]", "{}",
+                                     "[0,0]", ":", "\"__metadata__\"", "\"crc32\"", "\\u0000"});
             Tally tally;
-            int reached_torch = 0, loaded = 0;
+            int parsed = 0, loaded = 0;
             auto check = [&](const std::string& bytes) {
-                torch::serialize::InputArchive ar;
-                acerac::load_checkpoint_bytes(ar, bytes, "fuzz.pt");
-                ++reached_torch;
-                // What the trainer reads on --resume, in its order.
+                robust_test::write(path, bytes);
                 try {
-                    c10::IValue algo_name, env;
-                    ar.read("meta/algo", algo_name);
-                    ar.read("meta/env", env);
-                    (void)algo_name.toStringRef();
-                    torch::Tensor counters;
-                    ar.read("loop/counters", counters);
-                    torch::serialize::InputArchive env_ar, agent_ar;
-                    ar.read("train_env", env_ar);
-                    target.env->load(env_ar);
-                    ar.read("agent", agent_ar);
-                    target.agent->load(agent_ar);
-                } catch (const c10::Error& e) {
-                    throw std::runtime_error(e.what_without_backtrace());
+                    target.load(path);
+                } catch (const std::runtime_error& e) {
+                    std::string what = e.what();
+                    if (what.rfind("corrupt or truncated", 0) != 0) ++parsed;
+                    for (size_t at; (at = what.find(dir.path)) != std::string::npos;)
+                        what.replace(at, dir.path.size(), "D");  // distinct messages, not paths
+                    throw std::runtime_error(what);
                 }
+                ++parsed;
                 ++loaded;
             };
             for (const auto& input : corpus("checkpoint")) tally.run(input, check);
             const int n = scaled(algo == "sac" ? 2000 : 1000);
             for (int i = 0; i < n; ++i) {
-                const uint64_t kind = m.pick(4);
                 std::string input;
-                if (kind == 0) {
-                    input = m.mutate(seed);  // anywhere (mostly caught by the CRC)
-                } else if (kind == 1) {      // in the zip directory at the end
-                    const size_t tail = std::min<size_t>(seed.size(), 4096);
-                    input = seed.substr(0, seed.size() - tail) +
-                            m.mutate(seed.substr(seed.size() - tail));
-                } else {
-                    input = mutate_record(seed, m);  // inside a record, CRC fixed
+                switch (m.pick(4)) {
+                    case 0:  // anywhere: the checksum catches it
+                        input = m.mutate(seed);
+                        break;
+                    case 1:  // anywhere, resealed
+                        input = robust_test::resealed(m.mutate(seed));
+                        break;
+                    case 2:  // the JSON header
+                        input = mutate_inside(seed, m, true);
+                        break;
+                    default:  // the tensors' bytes (env states, replay, parameters, counters)
+                        input = mutate_inside(seed, m, false);
                 }
                 tally.run(input, check);
             }
-            WARN(algo << " checkpoint: " << n << " inputs, " << reached_torch << " read by torch, "
-                      << loaded << " loaded entirely, " << tally.rejected << " rejected, "
-                      << tally.reasons.size() << " distinct messages");
-            CHECK(reached_torch > n / 4);
+            WARN(algo << " checkpoint: " << n << " inputs, " << parsed
+                      << " past the format checks, " << loaded << " loaded entirely, "
+                      << tally.rejected << " rejected, " << tally.reasons.size()
+                      << " distinct messages");
+            CHECK(parsed > n / 4);  // the mutations do reach the state loaders
         }
     }
 }

@@ -17,6 +17,7 @@
 
 #include "acerac/core/agent.h"
 #include "acerac/core/archive.h"
+#include "acerac/core/checkpoint_file.h"
 #include "acerac/core/env_registry.h"
 #include "acerac/core/run_failure.h"
 #include "acerac/core/trainer.h"
@@ -122,14 +123,14 @@ class SpyAgent : public acerac::Agent {
         m.add("loss/critic", updates_ == nan_loss_at_ ? std::nan("") : 1.0);
         return m;
     }
-    void save(torch::serialize::OutputArchive& archive) const override {
-        acerac::StateArchive state(archive);
+    void save(acerac::TensorArchive& archive) const override {
+        auto state = acerac::StateArchive::writer(archive);
         state.module("net", *net_);
         int64_t updates = updates_;
         state.counter("updates", updates);
     }
-    void load(torch::serialize::InputArchive& archive) override {
-        acerac::StateArchive state(archive);
+    void load(const acerac::TensorArchive& archive) override {
+        auto state = acerac::StateArchive::reader(archive);
         state.module("net", *net_);
         int64_t updates = 0;
         state.counter("updates", updates);
@@ -172,8 +173,7 @@ Outcome train(const std::string& dir, int num_envs, int checkpoint_every, int na
     out.all_finite = seen->all_finite;
     const std::string path = dir + "/checkpoint.pt";
     if (std::filesystem::exists(path)) {
-        torch::serialize::InputArchive ar;
-        ar.load_from(path);
+        const acerac::TensorArchive ar = acerac::load_checkpoint(path);
         torch::Tensor counters;
         ar.read("loop/counters", counters);
         out.checkpoint_step = counters[0].item<int64_t>();
@@ -241,7 +241,7 @@ TEST_CASE("a network broken by a non-finite step is never checkpointed", "[robus
         torch::NoGradGuard no_grad;
         net->bias.fill_(std::numeric_limits<float>::infinity());
     }
-    torch::serialize::OutputArchive ar;
-    acerac::StateArchive state(ar);
+    acerac::TensorArchive ar;
+    auto state = acerac::StateArchive::writer(ar);
     CHECK_THROWS_WITH(state.module("critic", *net), "non-finite parameter critic/bias");
 }

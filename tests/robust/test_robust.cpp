@@ -4,16 +4,19 @@
 // fail past a file size limit.
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <torch/torch.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "acerac/core/checkpoint_file.h"
@@ -27,6 +30,7 @@
 
 namespace fs = std::filesystem;
 using Catch::Contains;
+using Catch::StartsWith;
 
 TEST_CASE("run lock: one holder, named by pid; released on exit and on kill -9", "[robust][lock]") {
     robust_test::TempDir dir;
@@ -156,24 +160,18 @@ TEST_CASE("memory estimates refuse what the machine cannot hold", "[robust][memo
     CHECK_NOTHROW(acerac::ReplayStorage(1000, 2, fields));
 }
 
-TEST_CASE("checkpoint loader: truncated, corrupt and size-claiming files give one line",
+TEST_CASE("checkpoint loader: truncated, damaged, crafted and odd files give one line",
           "[robust][checkpoint]") {
     const std::string good = robust_test::sample_checkpoint();
-    const auto dir = acerac::check_checkpoint_bytes(good, "good.pt");
-    CHECK(dir.records >= 3);
-    CHECK(dir.data_bytes > 0);
-    CHECK(dir.data_bytes < static_cast<double>(good.size()));
     robust_test::TempDir tmp;
     const std::string path = tmp.path + "/checkpoint.pt";
     robust_test::write(path, good);
-    torch::serialize::InputArchive ok;
-    CHECK_NOTHROW(acerac::load_checkpoint(ok, path));
+    CHECK_NOTHROW(acerac::load_checkpoint(path));
 
     auto error_of = [&](const std::string& bytes) -> std::string {
         robust_test::write(path, bytes);
-        torch::serialize::InputArchive ar;
         try {
-            acerac::load_checkpoint(ar, path);
+            acerac::load_checkpoint(path);
         } catch (const std::runtime_error& e) {
             return std::string("runtime_error: ") + e.what();
         } catch (const std::invalid_argument& e) {
@@ -181,28 +179,99 @@ TEST_CASE("checkpoint loader: truncated, corrupt and size-claiming files give on
         }
         return "";
     };
+    const std::string corrupt = "runtime_error: corrupt or truncated checkpoint " + path + ": ";
     for (size_t cut : {size_t{0}, size_t{10}, good.size() / 3, good.size() / 2, good.size() - 1}) {
         INFO("truncated at " << cut);
         const std::string e = error_of(good.substr(0, cut));
-        CHECK_THAT(e, Contains("runtime_error: corrupt or truncated checkpoint " + path));
+        CHECK_THAT(e, StartsWith(corrupt));
         CHECK(e.find('\n') == std::string::npos);
     }
-    CHECK_THAT(error_of(std::string(4096, 'x')), Contains("no zip directory"));
-    CHECK_THAT(error_of(""), Contains("too short"));
-    CHECK_THAT(error_of("nope"), Contains("cannot read checkpoint") || Contains("too short"));
-
-    // A record whose directory entry claims 4 GiB (what torch would allocate before reading).
-    const std::string huge = robust_test::with_claimed_size(good, 0xFFFFFFF0u);
-    CHECK_THAT(error_of(huge), Contains("claims 4 GiB") || Contains("claims 4.0"));
-    // A consistent claim (compressed = uncompressed) beyond the file: past the end.
-    CHECK_THAT(error_of(robust_test::with_claimed_size(good, 0xFFFFFFF0u, true)),
-               Contains("past the end"));
+    CHECK_THAT(error_of(""), StartsWith(corrupt + "too short"));
+    CHECK_THAT(error_of(std::string(4096, 'x')), StartsWith(corrupt + "checksum mismatch"));
+    // Bit rot anywhere (header, tensor bytes, the checksum itself) fails the checksum.
+    for (size_t at : {size_t{3}, size_t{40}, good.size() / 2, good.size() - 10, good.size() - 2}) {
+        std::string flipped = good;
+        flipped[at] = static_cast<char>(flipped[at] ^ 0x10);
+        INFO("bit flipped at byte " << at);
+        CHECK_THAT(error_of(flipped), StartsWith(corrupt + "checksum mismatch"));
+    }
+    // Crafted files with a valid checksum: every claim is checked before anything is allocated.
+    const std::string header = robust_test::header_of(good);
+    auto crafted = [&](const std::string& from, const std::string& to) {
+        return error_of(robust_test::with_header(good, robust_test::replaced(header, from, to)));
+    };
+    CHECK_THAT(crafted("\"shape\":[16,", "\"shape\":[1000000000000,16,"),
+               StartsWith(corrupt) && Contains("shape larger than the file"));
+    CHECK_THAT(crafted("\"dtype\":\"F32\"", "\"dtype\":\"F128\""),
+               Contains("unknown dtype 'F128'"));
+    CHECK_THAT(crafted("{", "["), Contains("header is not valid JSON"));
+    CHECK_THAT(crafted("\"data_offsets\":[0,", "\"data_offsets\":[1,"),
+               Contains("holds 7 bytes, its shape 8"));
+    // A record moved by a byte: a gap before it, an overlap after it.
+    nlohmann::json moved = nlohmann::json::parse(header);
+    for (auto& [key, entry] : moved.items()) {
+        if (key == "__metadata__" || key == "crc32") continue;
+        entry["data_offsets"][0] = entry["data_offsets"][0].get<uint64_t>() + 1;
+        entry["data_offsets"][1] = entry["data_offsets"][1].get<uint64_t>() + 1;
+        break;
+    }
+    CHECK_THAT(error_of(robust_test::with_header(good, moved.dump())),
+               Contains("starts at byte 1 of the data, not 0"));
+    CHECK_THAT(crafted("\"format_version\":\"1\"", "\"format_version\":\"7\""),
+               Contains("format version '7'"));
+    CHECK_THAT(crafted("\"crc32\"", "\"crc\\n32\""),
+               Contains("record 'crc\\x0a32' has the unknown dtype 'U32'"));
+    std::string long_header = good;
+    long_header[7] = '\x7f';  // a header length of ~9e18 bytes
+    CHECK_THAT(error_of(robust_test::resealed(long_header)), Contains("does not fit a file"));
+    // A checkpoint of the torch-zip format that earlier versions wrote: what to do, in one line.
+    const std::string old = robust_test::slurp(std::string(ACERAC_CORPUS_DIR) +
+                                               "/checkpoint/torchscript_class_constant.pt");
+    CHECK_THAT(error_of(old),
+               StartsWith("runtime_error: checkpoint " + path + " is in the torch-zip format") &&
+                   Contains("start it again"));
     // More than the available memory (here made small): refused with the estimate.
     ::setenv("ACERAC_AVAILABLE_MEMORY", "1000", 1);
     const std::string small = error_of(good);
     ::unsetenv("ACERAC_AVAILABLE_MEMORY");
     CHECK_THAT(small, Contains("invalid_argument: checkpoint " + path + " needs about") &&
                           Contains("1000 B available"));
+    // Not a regular file: a FIFO would hang the read, /dev/zero would never end it.
+    fs::remove(path);
+    REQUIRE(::mkfifo(path.c_str(), 0600) == 0);
+    CHECK_THROWS_WITH(acerac::load_checkpoint(path),
+                      "cannot read checkpoint " + path + ": not a regular file");
+    fs::remove(path);
+    fs::create_symlink("/dev/zero", path);
+    CHECK_THROWS_WITH(acerac::load_checkpoint(path),
+                      "cannot read checkpoint " + path + ": not a regular file");
+}
+
+TEST_CASE("checkpoint loader: a non-finite value or another network's shape is refused",
+          "[robust][checkpoint]") {
+    robust_test::SmallRun run("sac", "Pendulum", 40);
+    const std::string good = run.checkpoint();
+    robust_test::TempDir tmp;
+    const std::string path = tmp.path + "/checkpoint.pt";
+    // A NaN in the first float of a parameter's bytes, written with a valid checksum.
+    const std::string header = robust_test::header_of(good);
+    const std::string key = "\"agent/learner/actor/";
+    const size_t entry = header.find(key);
+    REQUIRE(entry != std::string::npos);
+    const size_t offsets = header.find("\"data_offsets\":[", entry) + 16;
+    const size_t begin = std::stoull(header.substr(offsets));
+    std::string nan = good;
+    const float bad = std::nanf("");
+    std::memcpy(&nan[8 + header.size() + begin], &bad, sizeof bad);
+    robust_test::write(path, robust_test::resealed(nan));
+    robust_test::SmallRun target("sac", "Pendulum", 0);
+    CHECK_THROWS_WITH(target.load(path),
+                      StartsWith("corrupt or truncated checkpoint " + path + ": agent/learner/") &&
+                          Contains("holds non-finite numbers; no earlier checkpoint is kept"));
+    robust_test::write(path, good);
+    CHECK_NOTHROW(target.load(path));
+    robust_test::SmallRun other("sac", "Hopper", 0);  // other sizes
+    CHECK_THROWS_WITH(other.load(path), Contains("is for --algo sac --env Pendulum"));
 }
 
 TEST_CASE("a write past the file size limit fails in one line and keeps the previous file",

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Robustness through the real CLI: one process per run folder (a second train, --resume or sweep
 # task exits 2 naming the holder's pid; kill -9 leaves no blocking lock), malformed CSV rows
-# rejected with FILE:LINE, absurd sizes refused at once with the memory estimate, crafted and
-# garbage checkpoints rejected in one line.
+# rejected with FILE:LINE, absurd sizes refused at once with the memory estimate, damaged, crafted
+# and odd checkpoints rejected in one line naming the last good one.
 # usage: test_robust_cli.sh path/to/acerac
 set -u
 bin=$(readlink -f "${1:?usage: test_robust_cli.sh path/to/acerac}")
@@ -130,32 +130,82 @@ for d in big1 big2 big3 big4 big5 big6; do
     [ -e "$tmp/$d" ] && fail "$d: a run folder was created"
 done
 
-# --- checkpoints: crafted size claims and garbage
-"$bin" train --algo sac --env Pendulum --steps 300 --eval-every 300 --eval-episodes 1 \
-    --checkpoint-every 300 --learning-starts 100 --buffer-size 1000 --run-dir "$tmp/ck" > /dev/null 2>&1 \
-    || fail "small sac run failed"
+# --- checkpoints damaged in every way (docs/checkpoints.md#checks): `train --resume` and
+# `evaluate` exit 2 with one line naming the last good checkpoint, and never crash
+"$bin" train --algo sac --env Pendulum --steps 600 --eval-every 300 --eval-episodes 1 \
+    --checkpoint-every 300 --learning-starts 100 --buffer-size 1000 --hidden 32,32 \
+    --run-dir "$tmp/ck" > /dev/null 2>&1 || fail "small sac run failed"
 rm "$tmp/ck/DONE"
 cp "$tmp/ck/checkpoint.pt" "$tmp/good.pt"
-python3 - "$tmp/ck/checkpoint.pt" << 'EOF'
-import struct, sys
-p = sys.argv[1]
-b = bytearray(open(p, "rb").read())
-at = b.find(b"PK\x01\x02")
-while at >= 0:  # the first tensor record: claim 3.9 GiB stored
-    n = struct.unpack_from("<H", b, at + 28)[0]
-    if b"/data/" in b[at + 46:at + 46 + n]:
-        struct.pack_into("<II", b, at + 20, 0xF0000000, 0xF0000000)
-        break
-    at = b.find(b"PK\x01\x02", at + 4)
-open(p, "wb").write(b)
-EOF
-expect_error "resume: checkpoint claiming a huge record" "corrupt or truncated checkpoint $tmp/ck/checkpoint.pt: a record extends past the end" \
+cp "$tmp/ck/results.csv" "$tmp/good_results.csv"
+# damage KIND SEED: checkpoint.pt from good.pt, damaged one way (resealed: the checksum made
+# consistent again, so the damage reaches the checks behind it).
+damage() {
+    python3 - "$tmp/good.pt" "$tmp/ck/checkpoint.pt" "$1" "$2" << 'PYEOF'
+import json, random, struct, sys, zlib
+src, dst, kind, seed = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
+rng = random.Random(seed)
+b = bytearray(open(src, "rb").read())
+def reseal(x):
+    return x[:-4] + struct.pack("<I", zlib.crc32(bytes(x[:-4])))
+n = struct.unpack_from("<Q", b)[0]
+header = json.loads(b[8:8 + n])
+if kind == "bits":
+    for _ in range(3):
+        b[rng.randrange(len(b))] ^= 1 << rng.randrange(8)
+elif kind == "bytes":
+    at = rng.randrange(len(b) - 8)
+    b[at:at + 8] = bytes(rng.randrange(256) for _ in range(8))
+elif kind == "cut":
+    b = b[:rng.randrange(len(b))]
+elif kind == "empty":
+    b = b""
+elif kind in ("shape", "offsets", "dtype"):
+    name = rng.choice(sorted(k for k in header if k not in ("__metadata__", "crc32")))
+    if kind == "shape":
+        header[name]["shape"] = [10**12] + header[name]["shape"]
+    elif kind == "offsets":
+        header[name]["data_offsets"][1] += 8
+    else:
+        header[name]["dtype"] = "Q99"
+    text = json.dumps(header).encode()
+    b = reseal(bytearray(struct.pack("<Q", len(text)) + text + b[8 + n:]))
+elif kind == "nan":
+    names = sorted(k for k in header if k.startswith("agent/learner/actor/"))
+    begin = header[names[0]]["data_offsets"][0]
+    struct.pack_into("<f", b, 8 + n + begin, float("nan"))
+    b = reseal(b)
+open(dst, "wb").write(b)
+PYEOF
+}
+way_back="the last good checkpoint is $tmp/ck/checkpoint.prev.pt (step 300)"
+for kind in bits bytes cut empty shape offsets dtype nan; do
+    for seed in 1 2; do
+        damage $kind $seed
+        expect_error "resume: checkpoint damaged ($kind, seed $seed)" "$way_back" train --resume "$tmp/ck"
+    done
+done
+damage bits 3
+expect_error "evaluate: damaged checkpoint" "$way_back" evaluate --run-dir "$tmp/ck"
+cp "$root/tests/robust/corpus/checkpoint/torchscript_class_constant.pt" "$tmp/ck/checkpoint.pt"
+expect_error "resume: a torch-zip checkpoint of an older acerac" "is in the torch-zip format" \
     train --resume "$tmp/ck"
-expect_error "evaluate: checkpoint claiming a huge record" "corrupt or truncated checkpoint" evaluate --run-dir "$tmp/ck"
-head -c 100000 /dev/urandom > "$tmp/ck/checkpoint.pt"
-expect_error "resume: garbage checkpoint" "corrupt or truncated checkpoint" train --resume "$tmp/ck"
-head -c 2000 "$tmp/good.pt" > "$tmp/ck/checkpoint.pt"
-expect_error "resume: truncated checkpoint" "corrupt or truncated checkpoint" train --resume "$tmp/ck"
+rm "$tmp/ck/checkpoint.pt" && mkfifo "$tmp/ck/checkpoint.pt"
+expect_error "resume: checkpoint.pt is a FIFO" "not a regular file; $way_back" train --resume "$tmp/ck"
+rm "$tmp/ck/checkpoint.pt" && ln -s /dev/zero "$tmp/ck/checkpoint.pt"
+expect_error "resume: checkpoint.pt links to /dev/zero" "not a regular file" train --resume "$tmp/ck"
+rm "$tmp/ck/checkpoint.pt" && mkdir "$tmp/ck/checkpoint.pt"
+expect_error "resume: checkpoint.pt is a folder" "not a regular file" train --resume "$tmp/ck"
+rmdir "$tmp/ck/checkpoint.pt"
+# The way back works: the previous checkpoint resumes and recomputes the same rows.
+cp "$tmp/ck/checkpoint.prev.pt" "$tmp/ck/checkpoint.pt"
+if "$bin" train --resume "$tmp/ck" > /dev/null 2> "$tmp/err" &&
+    [ "$(cut -d, -f1-4 "$tmp/ck/results.csv")" = "$(cut -d, -f1-4 "$tmp/good_results.csv")" ]; then
+    pass "resumed from checkpoint.prev.pt (step 300): results.csv equals the first run's"
+else
+    fail "resume from checkpoint.prev.pt: $(cat "$tmp/err"); $(diff "$tmp/ck/results.csv" "$tmp/good_results.csv")"
+fi
+rm -f "$tmp/ck/DONE"
 cp "$tmp/good.pt" "$tmp/ck/checkpoint.pt"
 ACERAC_AVAILABLE_MEMORY=10000 "$bin" train --resume "$tmp/ck" > /dev/null 2> "$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "checkpoint $tmp/ck/checkpoint.pt needs about" "$tmp/err" && [ "$(grep -c . "$tmp/err")" -eq 1 ] \

@@ -101,14 +101,9 @@ std::pair<std::unique_ptr<AgentT>, std::unique_ptr<AgentT>> check_threads_identi
 
 // Serialises `from` and loads it into `to` through a byte stream, as a checkpoint file would.
 inline void copy_through_archive(const Agent& from, Agent& to) {
-    torch::serialize::OutputArchive out;
+    TensorArchive out;
     from.save(out);
-    std::ostringstream bytes;
-    out.save_to(bytes);
-    std::istringstream in_bytes(bytes.str());
-    torch::serialize::InputArchive in;
-    in.load_from(in_bytes);
-    to.load(in);
+    to.load(TensorArchive::from_bytes(out.to_bytes(), "round trip"));
 }
 
 // Trains an agent, copies it through a checkpoint into an agent built with another seed, then

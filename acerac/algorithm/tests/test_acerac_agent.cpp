@@ -332,20 +332,13 @@ TEST_CASE("ACERAC save/load: a loaded agent continues identically", "[acerac][ch
         if (agent.ready_to_update()) agent.update();
     }
     REQUIRE(agent.gradient_steps_done() > 100);
-    std::stringstream buffer;
-    {
-        torch::serialize::OutputArchive out;
-        agent.save(out);
-        out.save_to(buffer);
-    }
+    acerac::TensorArchive out;
+    agent.save(out);
+    const std::string buffer = out.to_bytes();
     // A fresh agent with another seed (other weights, noise and sampler streams) then the load.
     auto made_restored = make_agent<AceracAgent>(pendulum_context(2, 777), o);
     AceracAgent& restored = *made_restored;
-    {
-        torch::serialize::InputArchive in;
-        in.load_from(buffer);
-        restored.load(in);
-    }
+    restored.load(acerac::TensorArchive::from_bytes(buffer, "acerac test"));
     CHECK(restored.env_steps() == agent.env_steps());
     for (int t = 0; t < 60; ++t) {
         auto obs = env->obs().clone();

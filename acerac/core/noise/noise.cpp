@@ -86,14 +86,14 @@ void NoiseProcess::state(StateArchive& state, const std::string& prefix) {
     extra_state(state, prefix);
 }
 
-void NoiseProcess::save(torch::serialize::OutputArchive& archive, const std::string& prefix) const {
-    StateArchive saving(archive);
+void NoiseProcess::save(TensorArchive& archive, const std::string& prefix) const {
+    StateArchive saving = StateArchive::writer(archive);
     // One state list for both directions; saving only reads it.
     const_cast<NoiseProcess*>(this)->state(saving, prefix);
 }
 
-void NoiseProcess::load(torch::serialize::InputArchive& archive, const std::string& prefix) {
-    StateArchive loading(archive);
+void NoiseProcess::load(const TensorArchive& archive, const std::string& prefix) {
+    StateArchive loading = StateArchive::reader(archive);
     state(loading, prefix);
 }
 

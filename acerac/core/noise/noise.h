@@ -9,7 +9,6 @@
 #pragma once
 
 #include <torch/arg.h>
-#include <torch/serialize/archive.h>
 #include <torch/types.h>
 
 #include <cstdint>
@@ -18,6 +17,7 @@
 
 #include "acerac/core/archive.h"
 #include "acerac/core/options.h"
+#include "acerac/core/tensor_archive.h"
 
 namespace acerac {
 
@@ -55,8 +55,8 @@ class NoiseProcess {
     virtual const Ar1Noise* markov() const { return nullptr; }
 
     // Checkpoints: everything later samples depend on (state, generator), under prefix + key.
-    void save(torch::serialize::OutputArchive& archive, const std::string& prefix) const;
-    void load(torch::serialize::InputArchive& archive, const std::string& prefix);
+    void save(TensorArchive& archive, const std::string& prefix) const;
+    void load(const TensorArchive& archive, const std::string& prefix);
 
   protected:
     NoiseProcess(std::string name, int num_envs, int64_t dim, double sigma, NoiseReset reset,

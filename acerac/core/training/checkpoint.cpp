@@ -1,14 +1,19 @@
 #include "acerac/core/training/checkpoint.h"
 
 #include <torch/torch.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <stdexcept>
 
+#include "acerac/core/archive.h"
 #include "acerac/core/checkpoint_file.h"
+#include "acerac/core/csv_reader.h"
 #include "acerac/core/run_failure.h"
 #include "acerac/core/run_files.h"
 
@@ -33,7 +38,7 @@ struct OtherRun : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-void write_tracker(torch::serialize::OutputArchive& ar, const EpisodeTrackerState& s) {
+void write_tracker(TensorArchive& ar, const EpisodeTrackerState& s) {
     ar.write("loop/train_smoothness", torch::tensor(s.smoothness_raw, torch::kFloat64));
     for (size_t i = 0; i < s.running_actions.size(); ++i)
         ar.write("loop/episode_actions" + std::to_string(i), to_tensor(s.running_actions[i]));
@@ -49,7 +54,7 @@ void write_tracker(torch::serialize::OutputArchive& ar, const EpisodeTrackerStat
     ar.write("loop/ended_terminated", torch::tensor(terminated, torch::kInt64));
 }
 
-EpisodeTrackerState read_tracker(torch::serialize::InputArchive& ar, int num_envs) {
+EpisodeTrackerState read_tracker(const TensorArchive& ar, int num_envs) {
     EpisodeTrackerState s;
     torch::Tensor t;
     ar.read("loop/train_smoothness", t);
@@ -64,6 +69,9 @@ EpisodeTrackerState read_tracker(torch::serialize::InputArchive& ar, int num_env
         ar.read("loop/ended_lengths", l);
         ar.read("loop/ended_terminated", term);
         const std::vector<double> returns = to_doubles(r);
+        if (l.numel() != r.numel() || term.numel() != r.numel()) {
+            throw std::runtime_error("loop/ended_* have different lengths");
+        }
         for (size_t k = 0; k < returns.size(); ++k) {
             s.ended.push_back({returns[k], l[k].item<int64_t>(), term[k].item<int64_t>() != 0});
         }
@@ -71,7 +79,70 @@ EpisodeTrackerState read_tracker(torch::serialize::InputArchive& ar, int num_env
     return s;
 }
 
+LoopCounters read_counters(const TensorArchive& ar) {
+    torch::Tensor counters;
+    ar.read("loop/counters", counters);
+    if (counters.scalar_type() != torch::kInt64 || counters.numel() != 5) {
+        throw std::runtime_error("loop/counters is not 5 integers");
+    }
+    auto c = counters.accessor<int64_t, 1>();
+    return {c[0], c[1], c[2], c[3], c[4]};
+}
+
+// What to do when `path` is damaged: the previous checkpoint, if it is intact, is the way back.
+std::string way_back(const std::string& path) {
+    const std::string prev = previous_checkpoint_path(path);
+    std::error_code ec;
+    if (!std::filesystem::exists(prev, ec)) return "; no earlier checkpoint is kept";
+    try {
+        const std::string step = std::to_string(read_counters(load_checkpoint(prev)).step);
+        return "; the last good checkpoint is " + prev + " (step " + step + "): copy it to " +
+               path + " to continue from step " + step;
+    } catch (const std::exception&) {
+        return "; the earlier checkpoint " + prev + " is damaged too";
+    }
+}
+
+// The file's archive; a damaged file's message names the way back.
+TensorArchive read_checkpoint(const std::string& path) {
+    try {
+        return load_checkpoint(path);
+    } catch (const std::runtime_error& e) {
+        throw std::runtime_error(e.what() + way_back(path));
+    }
+}
+
+// The checkpoint about to be replaced becomes the previous one (a hard link renamed over it, or a
+// copy where the filesystem has no links): at every moment both names hold a complete file.
+void keep_previous(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return;
+    const std::string prev = previous_checkpoint_path(path), tmp = prev + ".tmp";
+    std::remove(tmp.c_str());
+    if (::link(path.c_str(), tmp.c_str()) != 0) {
+        write_file_atomic(prev, read_file(path));
+        return;
+    }
+    if (std::rename(tmp.c_str(), prev.c_str()) != 0) {
+        const int err = errno;
+        std::remove(tmp.c_str());
+        throw RunFailure("cannot write " + prev + ": " + std::strerror(err));
+    }
+}
+
 }  // namespace
+
+void check_resumable(const std::string& run_dir) {
+    const std::string checkpoint = Checkpoint::path_in(run_dir);
+    std::error_code ec;
+    if (std::filesystem::exists(std::filesystem::symlink_status(checkpoint, ec))) {
+        (void)read_checkpoint(checkpoint);
+    }
+    for (const char* table : {"/results.csv", "/progress.csv"}) {
+        const std::string path = run_dir + table;
+        if (std::filesystem::exists(path)) read_csv(path).require_numbers(CsvNumber::kAny);
+    }
+}
 
 Checkpoint::Checkpoint(std::string path, std::string algo, std::string env)
     : path_(std::move(path)), algo_(std::move(algo)), env_(std::move(env)) {}
@@ -83,9 +154,9 @@ std::string Checkpoint::path_in(const std::string& run_dir) {
 bool Checkpoint::exists() const { return std::filesystem::exists(path_); }
 
 void Checkpoint::save(const CheckpointParts& p) const {
-    torch::serialize::OutputArchive ar;
-    ar.write("meta/algo", c10::IValue(algo_));
-    ar.write("meta/env", c10::IValue(env_));
+    TensorArchive ar;
+    ar.write("meta/algo", algo_);
+    ar.write("meta/env", env_);
     const LoopCounters& c = p.counters;
     ar.write("loop/counters",
              torch::tensor({c.step, c.eval_index, c.next_eval, c.next_log, c.next_checkpoint}));
@@ -94,7 +165,7 @@ void Checkpoint::save(const CheckpointParts& p) const {
     if (p.episodes) write_tracker(ar, p.episodes->state());
     auto write_part = [&ar](const char* key, const auto* part) {
         if (!part) return;
-        torch::serialize::OutputArchive sub;
+        TensorArchive sub;
         part->save(sub);
         ar.write(key, sub);
     };
@@ -106,63 +177,53 @@ void Checkpoint::save(const CheckpointParts& p) const {
         throw RunFailure("checkpoint at step " + std::to_string(c.step) + " not written: " +
                          e.what() + "; the run stops, the previous checkpoint is kept");
     }
-    // Torch's own file writer neither syncs nor says why a write failed: the bytes go through an
-    // AtomicFile instead. The first failed write is kept and thrown once torch is done (an
-    // exception must not cross torch's zip writer).
     AtomicFile file(path_, path_ + ".tmp");
-    std::exception_ptr failed;
-    ar.save_to([&](const void* data, size_t size) -> size_t {
-        if (!failed) {
-            try {
-                file.write(data, size);
-            } catch (...) {
-                failed = std::current_exception();
-            }
-        }
-        return size;
-    });
-    if (failed) std::rethrow_exception(failed);
+    ar.save_to([&](const void* data, size_t size) { file.write(data, size); });
+    keep_previous(path_);
     file.commit();
 }
 
 void Checkpoint::load(CheckpointParts& p) const {
-    torch::serialize::InputArchive ar;
-    load_checkpoint(ar, path_);  // corrupt, truncated or too big for memory: one line
+    // Damaged, truncated or too big for memory: one line, naming the previous checkpoint.
+    const TensorArchive ar = read_checkpoint(path_);
     try {
-        c10::IValue algo, env;
+        std::string algo, env;
         ar.read("meta/algo", algo);
         ar.read("meta/env", env);
-        if (algo.toStringRef() != algo_ || env.toStringRef() != env_) {
-            throw OtherRun("checkpoint " + path_ + " is for --algo " + algo.toStringRef() +
-                           " --env " + env.toStringRef() + ", not " + algo_ + " on " + env_);
+        if (algo != algo_ || env != env_) {
+            throw OtherRun("checkpoint " + path_ + " is for --algo " + algo + " --env " + env +
+                           ", not " + algo_ + " on " + env_);
         }
-        torch::Tensor counters;
-        ar.read("loop/counters", counters);
-        if (counters.numel() != 5) throw std::runtime_error("loop/counters has the wrong size");
-        auto c = counters.accessor<int64_t, 1>();
-        p.counters = {c[0], c[1], c[2], c[3], c[4]};
+        p.counters = read_counters(ar);
         torch::Tensor wall;
-        p.wall_time_s = ar.try_read("loop/wall_time_s", wall) ? wall.item<double>() : std::nan("");
+        p.wall_time_s = ar.try_read("loop/wall_time_s", wall) && wall.numel() == 1
+                            ? wall.to(torch::kFloat64).item<double>()
+                            : std::nan("");
         // Only a clock reading, not worth failing a resume for: a bad one counts as absent.
         if (!(std::isfinite(p.wall_time_s) && p.wall_time_s >= 0)) p.wall_time_s = std::nan("");
         if (p.global_rng) {
-            torch::Tensor rng;
-            ar.read("loop/torch_rng", rng);
             at::Generator global = at::detail::getDefaultCPUGenerator();  // a shared handle
-            global.set_state(rng);
+            StateArchive::reader(ar).generator("loop/torch_rng", global);
         }
         if (p.episodes) p.episodes->set_state(read_tracker(ar, p.episodes->num_envs()));
         auto read_part = [&ar](const char* key, auto* part) {
             if (!part) return;
-            torch::serialize::InputArchive sub;
+            TensorArchive sub;
             ar.read(key, sub);
-            part->load(sub);
+            try {
+                part->load(sub);
+            } catch (const DamagedValue& e) {  // named from the file's root
+                throw DamagedValue(std::string(key) + "/" + e.what());
+            }
         };
         read_part("train_env", p.train_env);
         read_part("eval_env", p.eval_env);
         read_part("agent", p.agent);
     } catch (const OtherRun&) {
         throw;
+    } catch (const DamagedValue& e) {
+        throw std::runtime_error("corrupt or truncated checkpoint " + path_ + ": " + e.what() +
+                                 way_back(path_));
     } catch (const c10::Error& e) {
         throw std::runtime_error("checkpoint " + path_ +
                                  " does not match this run: " + e.what_without_backtrace());

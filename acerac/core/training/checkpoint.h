@@ -1,6 +1,7 @@
-// checkpoint.pt, the state of a training run: the one place that knows its layout. Keys
-// (docs/glossary.md#checkpoint-keys):
-//   meta/algo, meta/env           which run it belongs to (checked on load)
+// checkpoint.pt, the state of a training run: the one place that knows its layout. The file is a
+// TensorArchive (docs/checkpoints.md#format); the one it replaces is kept as checkpoint.prev.pt.
+// Keys (docs/glossary.md#checkpoint-keys):
+//   meta/algo, meta/env           which run it belongs to (strings; checked on load)
 //   loop/counters                 [step, eval_index, next_eval, next_log, next_checkpoint]
 //   loop/wall_time_s              training wall time so far (absent in old files)
 //   loop/torch_rng                LibTorch's global CPU generator
@@ -60,16 +61,22 @@ class Checkpoint {
 
     const std::string& path() const { return path_; }
     bool exists() const;
-    // Writes every part atomically (a temporary file renamed over the old checkpoint).
+    // Writes every part atomically (a temporary file renamed over the old checkpoint, which is
+    // kept as checkpoint.prev.pt).
     void save(const CheckpointParts& parts) const;
     // Restores counters and the non-null parts. Throws std::runtime_error with one line:
-    // "corrupt or truncated checkpoint P" (unreadable file), "checkpoint P is for --algo A --env
-    // E, not a on e" (another run's), "checkpoint P does not match this run: ..." (missing keys,
-    // other sizes).
+    // "corrupt or truncated checkpoint P: why; the last good checkpoint is Q (step N): ..." (a
+    // damaged file), "checkpoint P is for --algo A --env E, not a on e" (another run's),
+    // "checkpoint P does not match this run: ..." (missing keys, other sizes, non-finite values).
     void load(CheckpointParts& parts) const;
 
   private:
     std::string path_, algo_, env_;
 };
+
+// Before `train --resume DIR`: DIR's checkpoint.pt (if any) reads as Checkpoint::load reads it,
+// and its results.csv and progress.csv (if any) are well-formed rows of numbers, so a bad file is
+// reported at once, in one line, before the run starts.
+void check_resumable(const std::string& run_dir);
 
 }  // namespace acerac

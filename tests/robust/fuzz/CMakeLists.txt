@@ -12,4 +12,4 @@ endfunction()
 acerac_add_fuzzer(fuzz_config fuzz_config.cpp acerac::env_core)
 acerac_add_fuzzer(fuzz_csv fuzz_csv.cpp acerac::env_core)
 acerac_add_fuzzer(fuzz_mjcf fuzz_mjcf.cpp acerac::envs_bullet)
-acerac_add_fuzzer(fuzz_checkpoint fuzz_checkpoint.cpp acerac::core)
+acerac_add_fuzzer(fuzz_checkpoint fuzz_checkpoint.cpp acerac::core)  # seeds: corpus/checkpoint

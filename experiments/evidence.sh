@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# The paper's comparison at a reduced budget, and PPO at the full one (experiments/results/README.md):
+#   1. every learning algorithm on Ant, HalfCheetah, Hopper and Walker2D, 250k steps, evaluated
+#      every 10k steps over 5 deterministic episodes, seeds 0-2: ACERAC with the paper's critic
+#      (defaults) and the authors' later noise-value critic (--config-set noise-value), ACER and TD3
+#      with their defaults, SAC and PPO with the settings behind the published RLlib curves
+#      (--config-set rllib);
+#   2. PPO (--config-set rllib) on the four envs, 3M steps, seeds 0-4.
+# Seed by seed, so that an unfinished sweep already compares every algorithm on the first seeds.
+# Interrupt it any time and run it again: finished runs are skipped, unfinished ones resume.
+# Finished runs' config.ini and results.csv are then copied to experiments/results/evidence/.
+#   experiments/evidence.sh                  # local pool, one run per core, at low priority
+#   experiments/evidence.sh --bin PATH       # another acerac binary (e.g. an installed one)
+#   experiments/evidence.sh --collect        # only copy the finished runs
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+out=${ACERAC_SWEEP_DIR:-$root/sweeps/evidence}
+results=$root/experiments/results/evidence
+envs=Ant,HalfCheetah,Walker2D,Hopper  # longest first, so a pool of two ends with both cores busy
+sweep=(nice -n 19 "$root/scripts/sweep" -j 2 --threads-per-run 1)
+collect_only=0
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --bin) sweep+=(--bin "$2"); shift 2 ;;
+        --collect) collect_only=1; shift ;;
+        *) echo "evidence.sh: unknown argument '$1'" >&2; exit 2 ;;
+    esac
+done
+
+# Copies every finished run's config.ini and results.csv (no checkpoints, no logs).
+collect() {
+    local done_file run rel
+    while IFS= read -r done_file; do
+        run=$(dirname "$done_file")
+        rel=${run#"$out"/}
+        mkdir -p "$results/$rel"
+        cp "$run/config.ini" "$run/results.csv" "$results/$rel/"
+    done < <(find "$out" -name DONE 2> /dev/null | sort)
+}
+
+if [ $collect_only -eq 1 ]; then
+    collect
+    exit 0
+fi
+
+# ACERAC's seed-0 runs at 250k are committed already (experiments/results/reduced_scale, the same
+# arguments): they count as finished runs of this sweep.
+for variant in value noise-value; do
+    set_name=$([ "$variant" = value ] && echo defaults || echo noise-value)
+    for env in ${envs//,/ }; do
+        from=$root/experiments/results/reduced_scale/$variant/$env/acerac/seed0
+        to=$out/$set_name/$env/acerac/seed0
+        if [ -f "$from/results.csv" ] && [ ! -f "$to/DONE" ]; then
+            mkdir -p "$to"
+            cp "$from/config.ini" "$from/results.csv" "$to/"
+            echo "committed run" > "$to/DONE"
+        fi
+    done
+done
+
+run=(--steps 250000 --eval-every 10000 --checkpoint-every 10000)
+for seed in 0 1 2; do
+    "${sweep[@]}" --algos ppo,sac --envs "$envs" --seeds "$seed" --out "$out/rllib" \
+        -- "${run[@]}" --config-set rllib
+    "${sweep[@]}" --algos td3,acer,acerac --envs "$envs" --seeds "$seed" --out "$out/defaults" \
+        -- "${run[@]}"
+    "${sweep[@]}" --algos acerac --envs "$envs" --seeds "$seed" --out "$out/noise-value" \
+        -- "${run[@]}" --config-set noise-value
+    collect
+done
+"${sweep[@]}" --algos ppo --envs "$envs" --seeds 0-4 --out "$out/ppo_3m" \
+    -- --steps 3000000 --eval-every 10000 --checkpoint-every 100000 --config-set rllib
+collect
