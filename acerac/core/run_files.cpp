@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -14,6 +15,7 @@
 #include "acerac/core/csv_reader.h"
 #include "acerac/core/run_failure.h"
 #include "acerac/core/strings.h"
+#include "acerac/core/tensor_archive.h"
 
 namespace acerac {
 
@@ -113,10 +115,129 @@ void CsvTable::add_columns(const std::vector<std::string>& names) {
     }
 }
 
-void CsvTable::flush() const {
+namespace {
+
+int64_t line_crc(const std::string& line) {
+    return static_cast<int64_t>(crc32_of(line.data(), line.size()));
+}
+
+[[noreturn]] void write_failed(const std::string& path, int err) {
+    throw RunFailure("cannot write " + path + ": " + std::strerror(err));
+}
+
+}  // namespace
+
+void CsvTable::flush() {
+    if (!file_current_) {
+        rewrite();
+        return;
+    }
+    std::string text;
+    for (size_t i = written_; i < rows_.size(); ++i) text += rows_[i] + "\n";
+    if (!text.empty()) append(text);
+}
+
+void CsvTable::rewrite() {
     std::string text = join(columns_, ",") + "\n";
     for (const auto& r : rows_) text += r + "\n";
     write_file_atomic(path_, text);
+    line_crcs_ = {line_crc(join(columns_, ","))};
+    for (const auto& r : rows_) line_crcs_.push_back(line_crc(r));
+    bytes_ = static_cast<int64_t>(text.size());
+    written_ = rows_.size();
+    file_current_ = true;
+}
+
+void CsvTable::append(const std::string& text) {
+    const int fd = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+    if (fd < 0) write_failed(path_, errno);
+    const char* p = text.data();
+    size_t left = text.size();
+    while (left > 0) {
+        const ssize_t n = ::write(fd, p, left);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {  // e.g. EFBIG past `ulimit -f`, ENOSPC: cut back to the last whole row
+            const int err = n < 0 ? errno : ENOSPC;
+            if (::ftruncate(fd, bytes_) != 0) {
+                // The file keeps a torn tail; a resume cuts it to the checkpoint's size anyway.
+            }
+            ::close(fd);
+            write_failed(path_, err);
+        }
+        p += n;
+        left -= static_cast<size_t>(n);
+    }
+    if (::close(fd) != 0) write_failed(path_, errno);
+    for (size_t i = written_; i < rows_.size(); ++i) line_crcs_.push_back(line_crc(rows_[i]));
+    bytes_ += static_cast<int64_t>(text.size());
+    written_ = rows_.size();
+}
+
+void CsvTable::sync() const {
+    if (!file_current_) return;
+    const int fd = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) write_failed(path_, errno);
+    const int failed = ::fsync(fd) != 0 ? errno : 0;
+    ::close(fd);
+    if (failed) write_failed(path_, failed);
+}
+
+CsvTableRecord CsvTable::record() const {
+    if (written_ != rows_.size() || (!rows_.empty() && !file_current_)) {
+        throw std::logic_error(path_ + ": recorded with rows not flushed");
+    }
+    return file_current_ ? CsvTableRecord{bytes_, line_crcs_} : CsvTableRecord{};
+}
+
+void CsvTable::restore(const CsvTableRecord& record, const std::string& checkpoint) {
+    const std::string at_checkpoint = "the run wrote before its checkpoint " + checkpoint;
+    rows_.clear();
+    written_ = 0;
+    file_current_ = false;
+    if (record.bytes == 0) {  // nothing written then: whatever is there now goes
+        std::remove(path_.c_str());
+        return;
+    }
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path_, ec);
+    if (ec || !std::filesystem::is_regular_file(path_)) {
+        throw std::runtime_error(path_ + " is missing or not a regular file; " + at_checkpoint +
+                                 " " + std::to_string(record.bytes) + " bytes to it");
+    }
+    if (static_cast<int64_t>(size) < record.bytes) {
+        throw std::runtime_error(path_ + " has " + std::to_string(size) + " bytes, fewer than the " +
+                                 std::to_string(record.bytes) + " " + at_checkpoint +
+                                 " (rows deleted?)");
+    }
+    const std::string text = read_file(path_).substr(0, static_cast<size_t>(record.bytes));
+    std::vector<std::string> lines;
+    for (size_t begin = 0; begin < text.size();) {
+        const size_t end = text.find('\n', begin);
+        if (end == std::string::npos) break;  // a torn line: reported as differing below
+        lines.push_back(text.substr(begin, end - begin));
+        begin = end + 1;
+    }
+    const size_t want = record.line_crcs.size();
+    for (size_t i = 0; i < std::max(lines.size(), want); ++i) {
+        if (i >= lines.size() || i >= want || line_crc(lines[i]) != record.line_crcs[i]) {
+            throw std::runtime_error(path_ + ":" + std::to_string(i + 1) +
+                                     ": differs from the line " + at_checkpoint);
+        }
+    }
+    columns_ = split(lines[0], ',');
+    rows_.assign(lines.begin() + 1, lines.end());
+    // Rows after the checkpoint (or a torn last one) are cut; they are computed again.
+    const int fd = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0 || ::ftruncate(fd, record.bytes) != 0 || ::fsync(fd) != 0) {
+        const int err = errno;
+        if (fd >= 0) ::close(fd);
+        write_failed(path_, err);
+    }
+    ::close(fd);
+    written_ = rows_.size();
+    file_current_ = true;
+    bytes_ = record.bytes;
+    line_crcs_ = record.line_crcs;
 }
 
 void CsvTable::load_existing(bool any_header) {

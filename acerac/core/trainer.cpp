@@ -141,8 +141,14 @@ class TrainingRun {
     // Continues from the checkpoint; the rows written after it are recomputed.
     void resume() {
         checkpoint_.load(parts_);
-        const LastEvalRow last = results_.resume_at(parts_.counters.step);
-        progress_.resume_at(parts_.counters.step);
+        LastEvalRow last;
+        if (parts_.tables_recorded) {  // the files must be exactly what the checkpoint recorded
+            last = results_.restore(parts_.results, checkpoint_.path());
+            progress_.restore(parts_.progress, checkpoint_.path());
+        } else {
+            last = results_.resume_at(parts_.counters.step);
+            progress_.resume_at(parts_.counters.step);
+        }
         if (last.present) {
             out_.last_eval.return_mean = last.return_mean;
             out_.last_eval.return_std = last.return_std;
@@ -177,6 +183,10 @@ class TrainingRun {
     double elapsed_s() const { return wall_before_s_ + clock_.seconds(); }
 
     void save_checkpoint() {
+        results_.sync();  // what the checkpoint records is on disk before it
+        progress_.sync();
+        parts_.results = results_.record();
+        parts_.progress = progress_.record();
         parts_.wall_time_s = elapsed_s();
         checkpoint_.save(parts_);
     }

@@ -10,5 +10,7 @@ add_test(NAME robust_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_robust_cl
          $<TARGET_FILE:acerac>)
 add_test(NAME robust_write_failure COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_write_failure.sh
          $<TARGET_FILE:acerac>)
+add_test(NAME write_volume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_write_volume.sh
+         $<TARGET_FILE:acerac>)
 add_test(NAME resume_shapes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_resume_shapes.sh
          $<TARGET_FILE:acerac>)

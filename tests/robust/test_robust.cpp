@@ -274,6 +274,79 @@ TEST_CASE("checkpoint loader: a non-finite value or another network's shape is r
     CHECK_THROWS_WITH(other.load(path), Contains("is for --algo sac --env Pendulum"));
 }
 
+TEST_CASE("CSV tables: rows appended, a failed append cut back, restored only as written",
+          "[robust][write]") {
+    robust_test::TempDir dir;
+    const std::string path = dir.path + "/progress.csv";
+    auto inode = [&] {
+        struct stat st {};
+        return ::stat(path.c_str(), &st) == 0 ? static_cast<long>(st.st_ino) : 0L;
+    };
+    acerac::CsvTable table(path, {"time_step", "x"});
+    for (int i = 0; i < 3; ++i) table.add_row({i * 10.0, 0.5 * i});
+    table.flush();
+    const acerac::CsvTableRecord first = table.record();
+    const std::string first_text = robust_test::slurp(path);
+    CHECK(first_text == "time_step,x\n0,0\n10,0.5\n20,1\n");
+    CHECK(first.bytes == static_cast<int64_t>(first_text.size()));
+    CHECK(first.line_crcs.size() == 4);
+    const long before = inode();
+    for (int i = 3; i < 5; ++i) table.add_row({i * 10.0, 0.5 * i});
+    table.flush();
+    CHECK(inode() == before);  // appended, not rewritten (a rewrite renames a new file in)
+    CHECK(robust_test::slurp(path) == first_text + "30,1.5\n40,2\n");
+    const acerac::CsvTableRecord second = table.record();
+
+    // A failed append (past `ulimit -f`, SIGXFSZ ignored) is cut back to the last whole row.
+    struct rlimit limit {};
+    REQUIRE(::getrlimit(RLIMIT_FSIZE, &limit) == 0);
+    struct rlimit small = limit;
+    small.rlim_cur = static_cast<rlim_t>(second.bytes + 10);
+    const auto old_handler = ::signal(SIGXFSZ, SIG_IGN);
+    for (int i = 5; i < 100; ++i) table.add_row({i * 10.0, 0.5 * i});
+    REQUIRE(::setrlimit(RLIMIT_FSIZE, &small) == 0);
+    std::string error;
+    try {
+        table.flush();
+    } catch (const acerac::RunFailure& e) {
+        error = e.what();
+    }
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+    ::signal(SIGXFSZ, old_handler);
+    CHECK(error == "cannot write " + path + ": " + std::strerror(EFBIG));
+    CHECK(static_cast<int64_t>(fs::file_size(path)) == second.bytes);
+
+    // Restored from the first record: the file is cut to its lines (later ones are recomputed).
+    acerac::CsvTable resumed(path, {});
+    resumed.restore(first, "ck.pt");
+    CHECK(resumed.rows() == 3);
+    CHECK(resumed.columns() == std::vector<std::string>{"time_step", "x"});
+    CHECK(robust_test::slurp(path) == first_text);
+    resumed.add_row({30, 9});
+    resumed.flush();
+    CHECK(robust_test::slurp(path) == first_text + "30,9\n");
+    // A line changed before the recorded end: refused, naming it, the file left as it is.
+    robust_test::write(path, "time_step,x\n0,0\n10,0.25\n20,1\n");
+    acerac::CsvTable tampered(path, {});
+    CHECK_THROWS_WITH(tampered.restore(first, "ck.pt"),
+                      path + ":3: differs from the line the run wrote before its checkpoint ck.pt");
+    CHECK(robust_test::slurp(path) == "time_step,x\n0,0\n10,0.25\n20,1\n");
+    robust_test::write(path, "time_step,x\n0,0\n");
+    CHECK_THROWS_WITH(tampered.restore(first, "ck.pt"), Contains("fewer than the"));
+    // Nothing recorded (no row written before the checkpoint): whatever is there goes.
+    tampered.restore(acerac::CsvTableRecord{}, "ck.pt");
+    CHECK_FALSE(fs::exists(path));
+    // A new column: the next flush rewrites the file with the longer header.
+    acerac::CsvTable grown(path, {"time_step"});
+    grown.add_row({0});
+    grown.flush();
+    grown.add_columns({"loss"});
+    grown.add_row({10, 0.5});
+    grown.flush();
+    CHECK(robust_test::slurp(path) == "time_step,loss\n0,nan\n10,0.5\n");
+    CHECK(grown.record().line_crcs.size() == 3);
+}
+
 TEST_CASE("a write past the file size limit fails in one line and keeps the previous file",
           "[robust][write]") {
     robust_test::TempDir dir;

@@ -99,15 +99,40 @@ expect_error "replay: a non-finite action" "$tmp/nan.csv:3: column 'a_0': 'nan' 
 printf 'a_0,a_0\n0.1,0.2\n' > "$tmp/dup.csv"
 expect_error "replay: a column given twice" "$tmp/dup.csv:1: column 'a_0' given twice" \
     replay --env Pendulum --qpos=0 --actions "$tmp/dup.csv"
-# Resuming with a results.csv whose row is malformed: rejected before anything is rewritten.
-cp -r "$tmp/run" "$tmp/badres"
-rm -f "$tmp/badres/.lock"
-echo "12,oops" >> "$tmp/badres/results.csv"
-cp "$tmp/badres/results.csv" "$tmp/badres.before"
-n=$(grep -c '' "$tmp/badres/results.csv")
-expect_error "resume: malformed results.csv row" "$tmp/badres/results.csv:$n: 2 fields" train --resume "$tmp/badres"
-cmp -s "$tmp/badres/results.csv" "$tmp/badres.before" && pass "the malformed results.csv is left as it was" \
-    || fail "results.csv was rewritten"
+# Resuming with a results.csv or progress.csv that is not what the run wrote before its checkpoint
+# (docs/training.md#resume-checks): refused naming the first line that differs, files untouched.
+"$bin" train --algo random --env Pendulum --steps 3000 --eval-every 500 --eval-episodes 1 \
+    --checkpoint-every 1000 --log-every 250 --run-dir "$tmp/badres" > /dev/null 2>&1 || fail "small random run"
+rm -f "$tmp/badres/DONE"
+for f in results.csv progress.csv checkpoint.pt; do cp "$tmp/badres/$f" "$tmp/$f.good"; done
+# tamper FILE AWK: FILE rewritten by an awk program.
+tamper() { awk "$2" "$tmp/$1.good" > "$tmp/badres/$1"; cp "$tmp/badres/$1" "$tmp/tampered"; }
+check_tampered() {  # what, file, needle
+    expect_error "resume: $1" "$3" train --resume "$tmp/badres"
+    cmp -s "$tmp/badres/$2" "$tmp/tampered" && pass "$1: $2 is left as it was" || fail "$1: $2 was changed"
+    cp "$tmp/$2.good" "$tmp/badres/$2"
+}
+differs="differs from the line the run wrote before its checkpoint"
+tamper results.csv 'BEGIN{FS=OFS=","} NR==3{$1="nan"} 1'
+check_tampered "results.csv time_step nan" results.csv "$tmp/badres/results.csv:3: $differs"
+tamper results.csv 'NR==3{print} 1'
+check_tampered "results.csv row given twice" results.csv "$tmp/badres/results.csv:4: $differs"
+tamper results.csv 'NR!=3'
+check_tampered "results.csv row deleted" results.csv "$tmp/badres/results.csv:3: $differs"
+tamper results.csv 'NR==1'
+check_tampered "results.csv header only" results.csv "fewer than the"
+tamper progress.csv 'BEGIN{FS=OFS=","} NR==4{$2=$2+1} 1'
+check_tampered "progress.csv value changed" progress.csv "$tmp/badres/progress.csv:4: $differs"
+# A checkpoint of step 2000 (the previous one): the rows after it, and a torn one, are cut and
+# computed again, equal to the first run's.
+cp "$tmp/badres/checkpoint.prev.pt" "$tmp/badres/checkpoint.pt"
+printf '12,oops\n99' >> "$tmp/badres/results.csv"
+if "$bin" train --resume "$tmp/badres" > /dev/null 2> "$tmp/err" &&
+    [ "$(cut -d, -f1-4 "$tmp/badres/results.csv")" = "$(cut -d, -f1-4 "$tmp/results.csv.good")" ]; then
+    pass "resume from step 2000: later rows (one torn) cut, recomputed equal"
+else
+    fail "resume from step 2000: $(cat "$tmp/err") $(diff "$tmp/badres/results.csv" "$tmp/results.csv.good")"
+fi
 
 # --- absurd sizes: refused before anything is built or written
 if "$bin" envs | grep -q '^Hopper'; then

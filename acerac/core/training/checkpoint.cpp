@@ -13,7 +13,6 @@
 
 #include "acerac/core/archive.h"
 #include "acerac/core/checkpoint_file.h"
-#include "acerac/core/csv_reader.h"
 #include "acerac/core/run_failure.h"
 #include "acerac/core/run_files.h"
 
@@ -79,6 +78,26 @@ EpisodeTrackerState read_tracker(const TensorArchive& ar, int num_envs) {
     return s;
 }
 
+void write_table(TensorArchive& ar, const std::string& key, const CsvTableRecord& table) {
+    ar.write(key + "_bytes", torch::tensor(table.bytes, torch::kInt64));
+    ar.write(key + "_line_crcs", torch::tensor(table.line_crcs, torch::kInt64));
+}
+
+// False when the checkpoint predates the record.
+bool read_table(const TensorArchive& ar, const std::string& key, CsvTableRecord& table) {
+    torch::Tensor bytes, crcs;
+    if (!ar.try_read(key + "_bytes", bytes)) return false;
+    ar.read(key + "_line_crcs", crcs);
+    if (bytes.scalar_type() != torch::kInt64 || bytes.numel() != 1 || bytes.item<int64_t>() < 0 ||
+        crcs.scalar_type() != torch::kInt64 || crcs.dim() != 1) {
+        throw std::runtime_error(key + "_bytes or _line_crcs is not a table record");
+    }
+    table.bytes = bytes.item<int64_t>();
+    const torch::Tensor c = crcs.contiguous();
+    table.line_crcs.assign(c.data_ptr<int64_t>(), c.data_ptr<int64_t>() + c.numel());
+    return true;
+}
+
 LoopCounters read_counters(const TensorArchive& ar) {
     torch::Tensor counters;
     ar.read("loop/counters", counters);
@@ -138,10 +157,8 @@ void check_resumable(const std::string& run_dir) {
     if (std::filesystem::exists(std::filesystem::symlink_status(checkpoint, ec))) {
         (void)read_checkpoint(checkpoint);
     }
-    for (const char* table : {"/results.csv", "/progress.csv"}) {
-        const std::string path = run_dir + table;
-        if (std::filesystem::exists(path)) read_csv(path).require_numbers(CsvNumber::kAny);
-    }
+    // results.csv and progress.csv are checked against the checkpoint's record when the run
+    // resumes, before it writes anything (docs/training.md#resume-checks).
 }
 
 Checkpoint::Checkpoint(std::string path, std::string algo, std::string env)
@@ -163,6 +180,8 @@ void Checkpoint::save(const CheckpointParts& p) const {
     ar.write("loop/wall_time_s", torch::tensor(p.wall_time_s, torch::kFloat64));
     if (p.global_rng) ar.write("loop/torch_rng", at::detail::getDefaultCPUGenerator().get_state());
     if (p.episodes) write_tracker(ar, p.episodes->state());
+    write_table(ar, "loop/results", p.results);
+    write_table(ar, "loop/progress", p.progress);
     auto write_part = [&ar](const char* key, const auto* part) {
         if (!part) return;
         TensorArchive sub;
@@ -206,6 +225,8 @@ void Checkpoint::load(CheckpointParts& p) const {
             StateArchive::reader(ar).generator("loop/torch_rng", global);
         }
         if (p.episodes) p.episodes->set_state(read_tracker(ar, p.episodes->num_envs()));
+        p.tables_recorded = read_table(ar, "loop/results", p.results) &&
+                            read_table(ar, "loop/progress", p.progress);
         auto read_part = [&ar](const char* key, auto* part) {
             if (!part) return;
             TensorArchive sub;

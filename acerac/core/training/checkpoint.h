@@ -8,6 +8,7 @@
 //   loop/train_smoothness         the episode tracker's smoothness sums
 //   loop/episode_actions<i>       env i's actions in its running episode
 //   loop/ended_*                  episodes ended since the last progress row (absent in old files)
+//   loop/{results,progress}_bytes, _line_crcs   the CSVs as written (absent in old files)
 //   train_env, eval_env, agent    the parts' own archives
 #pragma once
 
@@ -15,6 +16,7 @@
 #include <string>
 
 #include "acerac/core/agent.h"
+#include "acerac/core/run_files.h"
 #include "acerac/core/training/episode_tracker.h"
 #include "acerac/core/vec_env.h"
 
@@ -50,6 +52,11 @@ struct CheckpointParts {
     VecEnv* eval_env = nullptr;
     EpisodeTracker* episodes = nullptr;
     bool global_rng = true;  // LibTorch's global CPU generator
+    // results.csv and progress.csv as written when the checkpoint was taken, so a resume can
+    // prove they are unchanged (docs/training.md#resume-checks); tables_recorded is false after
+    // loading a checkpoint that has no such record.
+    CsvTableRecord results, progress;
+    bool tables_recorded = false;
 };
 
 class Checkpoint {
@@ -74,9 +81,9 @@ class Checkpoint {
     std::string path_, algo_, env_;
 };
 
-// Before `train --resume DIR`: DIR's checkpoint.pt (if any) reads as Checkpoint::load reads it,
-// and its results.csv and progress.csv (if any) are well-formed rows of numbers, so a bad file is
-// reported at once, in one line, before the run starts.
+// Before `train --resume DIR`: DIR's checkpoint.pt (if any) reads as Checkpoint::load reads it, so
+// a bad file is reported at once, in one line, before the run starts. (results.csv and
+// progress.csv are checked against the checkpoint's record as the run resumes.)
 void check_resumable(const std::string& run_dir);
 
 }  // namespace acerac

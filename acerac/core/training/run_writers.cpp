@@ -30,10 +30,22 @@ const std::vector<std::string>& results_columns() {
 ResultsWriter::ResultsWriter(const std::string& run_dir)
     : table_(run_dir + "/results.csv", results_columns()) {}
 
+LastEvalRow ResultsWriter::restore(const CsvTableRecord& record, const std::string& checkpoint) {
+    table_.restore(record, checkpoint);
+    if (record.bytes > 0 && table_.columns() != results_columns()) {
+        throw std::runtime_error(checkpoint + " recorded a results.csv with other columns");
+    }
+    return last_row();
+}
+
 LastEvalRow ResultsWriter::resume_at(int64_t step) {
     table_.load_existing();
     table_.keep_rows_until(static_cast<double>(step));
     table_.flush();
+    return last_row();
+}
+
+LastEvalRow ResultsWriter::last_row() const {
     const std::vector<double> row = table_.last_row();  // results_columns() order
     if (row.size() < 5) return {};
     return {true, row[1], row[2], row[3], row[4]};
@@ -48,6 +60,12 @@ void ResultsWriter::write(int64_t step, const EvalResult& e, const SmoothnessSta
 }
 
 ProgressWriter::ProgressWriter(const std::string& run_dir) : path_(run_dir + "/progress.csv") {}
+
+void ProgressWriter::restore(const CsvTableRecord& record, const std::string& checkpoint) {
+    table_ = std::make_unique<CsvTable>(path_, std::vector<std::string>{});
+    table_->restore(record, checkpoint);
+    if (record.bytes == 0) table_.reset();  // created again with the next row
+}
 
 void ProgressWriter::resume_at(int64_t step) {
     if (!std::filesystem::exists(path_)) return;

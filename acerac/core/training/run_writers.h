@@ -1,6 +1,7 @@
 // The two tables of a run folder (docs/glossary.md#metrics): results.csv, one row per
-// evaluation, and progress.csv, one row every --log-every steps. Both are rewritten atomically on
-// every row; on resume both keep the rows up to the checkpoint's step and recompute the rest.
+// evaluation, and progress.csv, one row every --log-every steps. Rows are appended; a checkpoint
+// records each file as written (CsvTableRecord), and a resume proves the files still begin with
+// exactly those lines, cuts them there and recomputes the rest (docs/training.md#resume-checks).
 #pragma once
 
 #include <cstdint>
@@ -29,22 +30,34 @@ struct LastEvalRow {
 class ResultsWriter {
   public:
     explicit ResultsWriter(const std::string& run_dir);
-    // Resuming: the file's rows up to `step` (throws when its header is not results_columns()).
+    // Resuming from a checkpoint that recorded the file: exactly its lines (CsvTable::restore).
+    LastEvalRow restore(const CsvTableRecord& record, const std::string& checkpoint);
+    // Resuming from a checkpoint that did not: the file's rows up to `step` (throws when its
+    // header is not results_columns()).
     LastEvalRow resume_at(int64_t step);
+    CsvTableRecord record() const { return table_.record(); }
+    void sync() const { table_.sync(); }
     // One evaluation row; `behaviour` is the smoothness of the training episodes since the
     // previous row.
     void write(int64_t step, const EvalResult& eval, const SmoothnessStats& behaviour,
                double wall_time_s);
 
   private:
+    LastEvalRow last_row() const;
+
     CsvTable table_;
 };
 
 class ProgressWriter {
   public:
     explicit ProgressWriter(const std::string& run_dir);
-    // Resuming: the file's rows up to `step`, if the file exists, with its columns.
+    // Resuming: as ResultsWriter's (with the file's own columns).
+    void restore(const CsvTableRecord& record, const std::string& checkpoint);
     void resume_at(int64_t step);
+    CsvTableRecord record() const { return table_ ? table_->record() : CsvTableRecord{}; }
+    void sync() const {
+        if (table_) table_->sync();
+    }
     // The metrics of one update; a row shows each metric's mean over the updates since the
     // previous row (NaN where it was not reported).
     void add_metrics(const Metrics& metrics);
