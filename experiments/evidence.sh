@@ -8,7 +8,8 @@
 #   2. PPO (--config-set rllib) on the four envs, 3M steps, seeds 0-4.
 # Seed by seed, so that an unfinished sweep already compares every algorithm on the first seeds.
 # Interrupt it any time and run it again: finished runs are skipped, unfinished ones resume.
-# Finished runs' config.ini and results.csv are then copied to experiments/results/evidence/.
+# Finished runs' config.ini and results.csv are then copied to experiments/results/evidence/
+# (ACERAC's seed-0 runs stay where they are, in experiments/results/reduced_scale/).
 #   experiments/evidence.sh                  # local pool, one run per core, at low priority
 #   experiments/evidence.sh --bin PATH       # another acerac binary (e.g. an installed one)
 #   experiments/evidence.sh --collect        # only copy the finished runs
@@ -31,6 +32,7 @@ done
 collect() {
     local done_file run rel
     while IFS= read -r done_file; do
+        grep -q "committed run" "$done_file" && continue  # already in experiments/results
         run=$(dirname "$done_file")
         rel=${run#"$out"/}
         mkdir -p "$results/$rel"

@@ -1,5 +1,6 @@
 #include "acerac/core/config_file.h"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -117,6 +118,11 @@ ConfigFile parse_config(const std::string& text, const std::string& path) {
 }
 
 ConfigFile read_config_file(const std::string& path) {
+    // A directory opens as an empty stream, a FIFO blocks: neither is a config.
+    std::error_code ec;
+    if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+        throw std::runtime_error("cannot read config file '" + path + "': not a regular file");
+    }
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error("cannot read config file '" + path + "'");
     std::ostringstream text;

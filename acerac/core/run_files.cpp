@@ -109,6 +109,7 @@ void CsvTable::add_row(const std::vector<double>& values) {
 }
 
 void CsvTable::add_columns(const std::vector<std::string>& names) {
+    if (!names.empty()) file_current_ = false;  // the header changes: the next flush rewrites
     for (const auto& n : names) {
         columns_.push_back(n);
         for (auto& r : rows_) r += ",nan";
@@ -204,11 +205,6 @@ void CsvTable::restore(const CsvTableRecord& record, const std::string& checkpoi
         throw std::runtime_error(path_ + " is missing or not a regular file; " + at_checkpoint +
                                  " " + std::to_string(record.bytes) + " bytes to it");
     }
-    if (static_cast<int64_t>(size) < record.bytes) {
-        throw std::runtime_error(path_ + " has " + std::to_string(size) + " bytes, fewer than the " +
-                                 std::to_string(record.bytes) + " " + at_checkpoint +
-                                 " (rows deleted?)");
-    }
     const std::string text = read_file(path_).substr(0, static_cast<size_t>(record.bytes));
     std::vector<std::string> lines;
     for (size_t begin = 0; begin < text.size();) {
@@ -218,11 +214,16 @@ void CsvTable::restore(const CsvTableRecord& record, const std::string& checkpoi
         begin = end + 1;
     }
     const size_t want = record.line_crcs.size();
-    for (size_t i = 0; i < std::max(lines.size(), want); ++i) {
-        if (i >= lines.size() || i >= want || line_crc(lines[i]) != record.line_crcs[i]) {
+    for (size_t i = 0; i < std::min(lines.size(), want); ++i) {
+        if (line_crc(lines[i]) != record.line_crcs[i]) {
             throw std::runtime_error(path_ + ":" + std::to_string(i + 1) +
                                      ": differs from the line " + at_checkpoint);
         }
+    }
+    if (static_cast<int64_t>(size) < record.bytes || lines.size() != want) {
+        throw std::runtime_error(path_ + " has " + std::to_string(size) +
+                                 " bytes, fewer than the " + std::to_string(record.bytes) + " " +
+                                 at_checkpoint + " (rows deleted?)");
     }
     columns_ = split(lines[0], ',');
     rows_.assign(lines.begin() + 1, lines.end());

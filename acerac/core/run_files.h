@@ -36,8 +36,8 @@ std::string read_file(const std::string& path);
 // What a checkpoint records of a CSV table, so that a resume can prove the file still begins with
 // exactly the lines the run wrote (docs/training.md#resume-checks).
 struct CsvTableRecord {
-    int64_t bytes = 0;                // the file's size at the checkpoint (0: not written yet)
-    std::vector<int64_t> line_crcs;   // CRC-32 of each line then, the header first
+    int64_t bytes = 0;               // the file's size at the checkpoint (0: not written yet)
+    std::vector<int64_t> line_crcs;  // CRC-32 of each line then, the header first
 };
 
 // A CSV table whose rows are appended to its file: bytes written stay proportional to the bytes
@@ -76,9 +76,9 @@ class CsvTable {
     std::string path_;
     std::vector<std::string> columns_;
     std::vector<std::string> rows_;
-    size_t written_ = 0;          // rows in the file
-    bool file_current_ = false;   // the file's header is columns_
-    int64_t bytes_ = 0;           // the file's size
+    size_t written_ = 0;         // rows in the file
+    bool file_current_ = false;  // the file's header is columns_
+    int64_t bytes_ = 0;          // the file's size
     std::vector<int64_t> line_crcs_;
 };
 

@@ -134,6 +134,12 @@ else
     fail "resume from step 2000: $(cat "$tmp/err") $(diff "$tmp/badres/results.csv" "$tmp/results.csv.good")"
 fi
 
+# A config that is not a file: a directory would read as empty and run on defaults.
+mkdir -p "$tmp/confdir"
+expect_error "--config DIR" "cannot read config file '$tmp/confdir': not a regular file" \
+    train --config "$tmp/confdir" --run-dir "$tmp/confrun"
+[ -e "$tmp/confrun" ] && fail "--config DIR created a run folder"
+
 # --- absurd sizes: refused before anything is built or written
 if "$bin" envs | grep -q '^Hopper'; then
     expect_error "--num-envs 100000 on Hopper" "needs about" \
@@ -163,6 +169,7 @@ done
 rm "$tmp/ck/DONE"
 cp "$tmp/ck/checkpoint.pt" "$tmp/good.pt"
 cp "$tmp/ck/results.csv" "$tmp/good_results.csv"
+[ ! -f "$tmp/ck/progress.csv" ] || fail "the 600-step run wrote progress.csv (--log-every 1000)"
 # damage KIND SEED: checkpoint.pt from good.pt, damaged one way (resealed: the checksum made
 # consistent again, so the damage reaches the checks behind it).
 damage() {
@@ -232,6 +239,7 @@ else
 fi
 rm -f "$tmp/ck/DONE"
 cp "$tmp/good.pt" "$tmp/ck/checkpoint.pt"
+cp "$tmp/good_results.csv" "$tmp/ck/results.csv"  # the file that checkpoint recorded
 ACERAC_AVAILABLE_MEMORY=10000 "$bin" train --resume "$tmp/ck" > /dev/null 2> "$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "checkpoint $tmp/ck/checkpoint.pt needs about" "$tmp/err" && [ "$(grep -c . "$tmp/err")" -eq 1 ] \
     && pass "resume: checkpoint larger than the available memory: $(cat "$tmp/err")" \

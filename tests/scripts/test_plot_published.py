@@ -2,20 +2,26 @@
 """scripts/plot --published on a fake sweep and a fake run folder with known results.csv: the
 printed ours / published ratios equal a hand computation, only reached budgets are listed, the
 PNG is written (and differs from the plot without --published); every row of
-experiments/published/*.csv has all provenance columns filled; a CSV missing one is refused."""
+experiments/published/*.csv has all provenance columns filled; a CSV missing one is refused.
+Runs at --time-scale K (config.ini, or a sweep's <algo>_ts<K> folder) get the published rows of
+time scale K only, converted to our reward scale (× reward_divisor / K); the stored RLlib cells
+and the finer-time 3M-equivalent cells equal the study's numbers."""
 import csv
 import glob
+import importlib.util
 import os
 import statistics
 import subprocess
 import sys
 import tempfile
+from importlib.machinery import SourceFileLoader
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PLOT = os.path.join(ROOT, "scripts", "plot")
 PUBLISHED = os.path.join(ROOT, "experiments", "published")
 COLUMNS = ["env", "algo", "variant", "implementation", "source", "seeds", "protocol",
-           "budget_steps", "return_mean", "return_spread", "spread_kind"]
+           "time_scale", "reward_divisor", "budget_steps", "return_mean", "return_spread",
+           "spread_kind"]
 fails = 0
 
 
@@ -35,12 +41,22 @@ def write_results(folder, points):
             f.write(f"{step},{ret},1,1000,{step / 1000},0.1,0.2,nan,nan\n")
 
 
+def published_rows():
+    rows = []
+    for path in sorted(glob.glob(os.path.join(PUBLISHED, "*.csv"))):
+        rows += list(csv.DictReader(open(path, newline="")))
+    return rows
+
+
 def published(env, algo, budget, implementation):
-    for path in glob.glob(os.path.join(PUBLISHED, "*.csv")):
-        for r in csv.DictReader(open(path, newline="")):
-            if (r["env"], r["algo"], int(r["budget_steps"])) == (env, algo, budget) and \
-                    implementation in r["implementation"] + " / " + r["variant"]:
-                return float(r["return_mean"])
+    """The published mean on our reward scale; algo `<a>_ts<K>` picks the rows of time scale K."""
+    base, scale = (algo.rsplit("_ts", 1)[0], int(algo.rsplit("_ts", 1)[1])) if "_ts" in algo \
+        else (algo, 1)
+    for r in published_rows():
+        if (r["env"], r["algo"], int(r["budget_steps"]), int(r["time_scale"])) == \
+                (env, base, budget, scale) and \
+                implementation in r["implementation"] + " / " + r["variant"]:
+            return float(r["return_mean"]) * float(r["reward_divisor"]) / scale
     raise KeyError((env, algo, budget, implementation))
 
 
@@ -67,8 +83,58 @@ for path in sorted(glob.glob(os.path.join(PUBLISHED, "*.csv"))):
                 check(False, f"{path}:{line} bad numbers")
             if r["env"] not in ("Ant", "HalfCheetah", "Hopper", "Walker2D"):
                 check(False, f"{path}:{line} unknown env {r['env']}")
-# 40 ACERAC/ACER + 16 RLlib + 16 SB3 cells of the published tables.
-check(n_rows == 72, f"72 published rows with all provenance columns (found {n_rows})")
+            # The authors' runner divides the reward by 3 at any K != 1, RLlib's by K.
+            try:
+                scale, divisor = int(r["time_scale"]), float(r["reward_divisor"])
+                want = 1 if scale == 1 else 3 if r["algo"] in ("acer", "acerac") else scale
+                ok = scale in (1, 3, 10) and divisor == want
+            except ValueError:
+                ok = False
+            if not ok:
+                check(False, f"{path}:{line} time_scale {r['time_scale']} with reward_divisor "
+                             f"{r['reward_divisor']}")
+# 40 ACERAC/ACER + 32 RLlib + 16 SB3 cells at time scale 1, 160 at time scales 3 and 10.
+check(n_rows == 248, f"248 published rows with all provenance columns (found {n_rows})")
+
+
+def cell(env, algo, scale, budget):
+    """(mean, spread) of the one row of the ACERAC study (release or its RLlib baselines)."""
+    hit = [r for r in published_rows() if (r["env"], r["algo"], int(r["time_scale"]),
+                                           int(r["budget_steps"])) == (env, algo, scale, budget)
+           and r["implementation"] in ("Ray RLlib", "authors' TF2 code")]
+    return (int(hit[0]["return_mean"]), int(hit[0]["return_spread"])) if len(hit) == 1 else hit
+
+
+# RLlib at 1M and 3M as published before (recomputed from the release's benchmark_results).
+rllib = {("Ant", "sac"): [(2140, 202), (2762, 302)], ("Ant", "ppo"): [(1328, 224), (1835, 167)],
+         ("HalfCheetah", "sac"): [(2023, 667), (2395, 836)],
+         ("HalfCheetah", "ppo"): [(1414, 119), (1877, 98)],
+         ("Hopper", "sac"): [(1800, 418), (2149, 241)], ("Hopper", "ppo"): [(1904, 92), (1912, 82)],
+         ("Walker2D", "sac"): [(563, 162), (1534, 433)],
+         ("Walker2D", "ppo"): [(1224, 318), (1748, 182)]}
+bad = [(k, b, v, cell(*k, 1, b)) for k, vs in rllib.items()
+       for b, v in zip((1000000, 3000000), vs) if cell(*k, 1, b) != v]
+check(not bad, f"RLlib 1M / 3M cells as published: {bad}")
+missing = [(k, b) for k in rllib for b in (250000, 500000) if not isinstance(cell(*k, 1, b), tuple)]
+check(not missing, f"RLlib 0.25M and 0.5M cells present: {missing}")
+# The study's own summary at the 3M-equivalent budget (3M x K env steps; returns as published).
+study = {"Ant": [(2805, 228), (2825, 200), (1650, 169), (2139, 177),
+                 (7288, 563), (8490, 387), (478, 510), (1095, 403)],
+         "HalfCheetah": [(2605, 321), (1412, 728), (2010, 212), (1102, 361),
+                         (3583, 2214), (3336, 332), (691, 276), (711, 94)],
+         "Hopper": [(2792, 204), (2908, 373), (1921, 796), (860, 66),
+                    (5818, 1788), (1270, 826), (936, 345), (996, 704)],
+         "Walker2D": [(884, 68), (1013, 324), (1364, 134), (1054, 444),
+                      (3105, 182), (2485, 601), (10, 4), (568, 200)]}
+columns = [(3, "acerac"), (3, "acer"), (3, "sac"), (3, "ppo"),
+           (10, "acerac"), (10, "acer"), (10, "sac"), (10, "ppo")]
+bad = [(env, algo, k, v, cell(env, algo, k, 3000000 * k)) for env, vs in study.items()
+       for (k, algo), v in zip(columns, vs) if cell(env, algo, k, 3000000 * k) != v]
+check(not bad, f"finer-time 3M-equivalent cells equal the study's summary: {bad}")
+budgets = sorted({int(r["budget_steps"]) // int(r["time_scale"]) for r in published_rows()
+                  if r["time_scale"] != "1"})
+check(budgets == [250000, 500000, 1000000, 2000000, 3000000],
+      f"finer-time budgets are 0.25M-3M TS1-equivalent x K (found {budgets})")
 
 tmp = tempfile.mkdtemp()
 sweep = os.path.join(tmp, "sweep")
@@ -83,15 +149,24 @@ write_results(f"{sweep}/Hopper/sac/seed1", [(0, 15), (1000000, 1600)])
 # Ant ppo reaches 2M (PyBullet id as folder name): RLlib 1M, SB3 Gaussian and gSDE 2M.
 write_results(f"{sweep}/AntBulletEnv-v0/ppo/seed0", [(0, 400), (1000000, 1200), (2000000, 2000)])
 write_results(f"{sweep}/AntBulletEnv-v0/ppo/seed1", [(0, 400), (1000000, 1000), (2000000, 2400)])
-# Time scale 3 is another budget: no published counterpart, nothing printed.
+# Time scale 3 (the sweep's acerac_ts3): the TS3 rows only, at 750k TS3 steps (0.25M x 3);
+# the authors' TS3 reward is / 3 as ours, so the published number is unchanged.
 write_results(f"{sweep}/Hopper/acerac_ts3/seed0", [(0, 10), (1000000, 500)])
+# Time scale 10 SAC (RLlib divides the TS10 reward by 10, as ours): 2.5M TS10 steps (0.25M x 10).
+write_results(f"{sweep}/Hopper/sac_ts10/seed0", [(0, 10), (2500000, 600)])
 
 expected = {  # (env, algo, budget, source) -> our per-seed returns, by hand
     ("Hopper", "acerac", 250000, "authors"): [900, 10 + (610 - 10) * 250 / 300],
     ("Hopper", "acerac", 500000, "authors"): [1500, 610 + (1210 - 610) * 200 / 300],
     ("Hopper", "acerac", 1000000, "authors"): [1800, 1510 + (2110 - 1510) * 100 / 300],
+    ("Hopper", "acerac_ts3", 750000, "authors"): [10 + (500 - 10) * 0.75],
+    ("Hopper", "sac_ts10", 2500000, "RLlib"): [600],
+    ("Hopper", "sac", 250000, "RLlib"): [15 + 1985 * 0.25, 15 + 1585 * 0.25],
+    ("Hopper", "sac", 500000, "RLlib"): [15 + 1985 * 0.5, 15 + 1585 * 0.5],
     ("Hopper", "sac", 1000000, "RLlib"): [2000, 1600],
     ("Hopper", "sac", 1000000, "Stable-Baselines3"): [2000, 1600],
+    ("AntBulletEnv-v0", "ppo", 250000, "RLlib"): [600, 550],
+    ("AntBulletEnv-v0", "ppo", 500000, "RLlib"): [800, 700],
     ("AntBulletEnv-v0", "ppo", 1000000, "RLlib"): [1200, 1000],
     ("AntBulletEnv-v0", "ppo", 2000000, "Gaussian"): [2000, 2400],
     ("AntBulletEnv-v0", "ppo", 2000000, "gSDE"): [2000, 2400],
@@ -164,6 +239,45 @@ check(res.returncode == 0, "plot RUN --published exits 0")
 compare(parse_table(res.stdout), {("Walker2D", "acer", 250000, "authors"): [300],
                                   ("Walker2D", "acer", 500000, "authors"): [700]}, "run")
 check(os.path.isfile(f"{single}/learning_curves.png"), "run folder plot written")
+
+# A run folder at --time-scale 10 (config.ini), through the plot module's published lookup: the
+# authors' TS10 rows only (their reward / 3, ours / 10: published x 3/10), named acerac_ts10.
+loader = SourceFileLoader("acerac_plot", PLOT)
+plot = importlib.util.module_from_spec(importlib.util.spec_from_loader("acerac_plot", loader))
+loader.exec_module(plot)
+ts10 = f"{tmp}/run_ts10"
+write_results(ts10, [(0, 40), (2500000, 1040), (5000000, 2040), (6000000, 2500)])
+with open(f"{ts10}/config.ini", "w") as f:
+    f.write('# resolved\nalgo = "acerac"\nenv = "Hopper"\nsteps = 6000000\ntime-scale = 10\n')
+rows = plot.load_published(PUBLISHED)
+got = plot.published_comparisons(plot.load_runs(ts10), rows)
+csv_rows = {int(r["budget_steps"]): r for r in published_rows()
+            if (r["env"], r["algo"], r["time_scale"]) == ("Hopper", "acerac", "10")}
+check([(e, a, int(r["budget_steps"])) for e, a, r, _ in got] ==
+      [("Hopper", "acerac_ts10", 2500000), ("Hopper", "acerac_ts10", 5000000)],
+      "TS10 run: the TS10 rows at 2.5M and 5M steps only "
+      f"({[(e, a, r['budget_steps']) for e, a, r, _ in got]})")
+for _, _, r, ours in got:
+    b = int(r["budget_steps"])
+    pub = csv_rows.get(b)
+    check(pub is not None and abs(r["return_mean"] - float(pub["return_mean"]) * 3 / 10) < 1e-9 and
+          abs(r["return_spread"] - float(pub["return_spread"]) * 3 / 10) < 1e-9 and
+          ours == [1040 if b == 2500000 else 2040],
+          f"TS10 {b}: published {pub and pub['return_mean']} ± "
+          f"{pub and pub['return_spread']} x 3/10 = "
+          f"{r['return_mean']:.1f} ± {r['return_spread']:.1f}, ours {ours}")
+# The same through the CLI's table.
+res = run([ts10, "--published"])
+compare(parse_table(res.stdout), {("Hopper", "acerac_ts10", 2500000, "authors"): [1040],
+                                  ("Hopper", "acerac_ts10", 5000000, "authors"): [2040]},
+        "ts10 run")
+# A time-scale-1 run gets the time-scale-1 rows unconverted.
+stored = {int(r["budget_steps"]): float(r["return_mean"]) for r in published_rows()
+          if (r["env"], r["algo"], r["time_scale"]) == ("Walker2D", "acer", "1")}
+got1 = plot.published_comparisons(plot.load_runs(single), rows)
+check([(a, r["time_scale"], r["budget_steps"], r["return_mean"]) for _, a, r, _ in got1] ==
+      [("acer", 1, b, stored[b]) for b in (250000, 500000)],
+      "time-scale-1 run: the time-scale-1 rows, numbers as stored")
 
 # A published CSV with a column missing is refused with exit 2, naming the column.
 bad = f"{tmp}/badpub"
