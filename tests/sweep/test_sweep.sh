@@ -56,6 +56,12 @@ grep -q "run already complete\|resumed\|eval @ 400" "$tmp/local/logs/Pendulum_ra
     && [ ! -e "$tmp/stray" ] && pass "train option before -- named: $(cat "$tmp/err")" \
     || fail "train option before --: $(cat "$tmp/err")"
 
+touch "$tmp/a_file"
+"$root/scripts/sweep" --algos random --envs Pendulum --seeds 0 --out "$tmp/a_file" --bin "$bin" \
+    -- --steps 400 > /dev/null 2> "$tmp/err"
+[ $? -eq 2 ] && [ "$(cat "$tmp/err")" = "sweep: --out: '$tmp/a_file' exists and is not a folder" ] \
+    && pass "--out FILE refused in one line" || fail "--out FILE: $(cat "$tmp/err")"
+
 # --- validation before anything starts: each bad algo, env or forwarded option stops the sweep
 # with the run's own error (as `acerac train` prints it), exit 2, no folder, nothing submitted.
 mkdir -p "$tmp/cwd" "$tmp/fakebin"
