@@ -12,5 +12,13 @@ add_test(NAME robust_write_failure COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test
          $<TARGET_FILE:acerac>)
 add_test(NAME write_volume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_write_volume.sh
          $<TARGET_FILE:acerac>)
+if(ACERAC_SANITIZE)
+    # LeakSanitizer is on in the sanitizer job: a program that leaks must fail there.
+    add_executable(lsan_probe lsan_probe.cpp)
+    acerac_set_warnings(lsan_probe)
+    # (It aborts, as abort_on_error asks: the shell turns that into this test's success.)
+    add_test(NAME "sanitizers: a leak fails the run (LeakSanitizer on)"
+             COMMAND sh -c "\"$0\"; [ $? -ne 0 ]" $<TARGET_FILE:lsan_probe>)
+endif()
 add_test(NAME resume_shapes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_resume_shapes.sh
          $<TARGET_FILE:acerac>)
