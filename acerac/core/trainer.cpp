@@ -79,12 +79,13 @@ class TrainingRun {
                 agent.act(train_env_->obs(), train_env_->episode_start(), ActMode::kExplore);
             const StepBatch& batch = train_env_->step(actions);
             c.step += n_envs;
-            require_finite_batch(batch, c.step);  // before anything enters the replay
+            require_finite_batch(batch, c.step,
+                                 checkpointed_);  // before anything enters the replay
             agent.observe(batch);
             episodes_.observe(batch);
             if (agent.ready_to_update()) {
                 Metrics metrics = agent.update();
-                require_finite_metrics(metrics, c.step);
+                require_finite_metrics(metrics, c.step, checkpointed_);
                 progress_.add_metrics(metrics);
             }
             if (c.step >= c.next_log) {
@@ -141,6 +142,7 @@ class TrainingRun {
     // Continues from the checkpoint; the rows written after it are recomputed.
     void resume() {
         checkpoint_.load(parts_);
+        checkpointed_ = true;
         LastEvalRow last;
         if (parts_.tables_recorded) {  // the files must be exactly what the checkpoint recorded
             last = results_.restore(parts_.results, checkpoint_.path());
@@ -189,6 +191,7 @@ class TrainingRun {
         parts_.progress = progress_.record();
         parts_.wall_time_s = elapsed_s();
         checkpoint_.save(parts_);
+        checkpointed_ = true;
     }
 
     TrainerSetup& s_;
@@ -200,6 +203,7 @@ class TrainingRun {
     ResultsWriter results_;
     ProgressWriter progress_;
     Checkpoint checkpoint_;
+    bool checkpointed_ = false;  // a checkpoint of this run exists (written or resumed from)
     CheckpointParts parts_;
     TrainResult out_;
 };

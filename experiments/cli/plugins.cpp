@@ -4,8 +4,12 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+
+#include "acerac/core/agent.h"
+#include "acerac/core/env_registry.h"
 
 namespace fs = std::filesystem;
 
@@ -38,9 +42,19 @@ void load_plugins(const std::vector<std::string>& paths) {
             throw std::invalid_argument("--plugin: no such file '" + path + "'");
         }
         const std::string absolute = fs::absolute(path).string();
+        // Named twice (--plugin and $ACERAC_PLUGINS): its registrations happened once.
+        static std::set<std::string> loaded;
+        if (!loaded.insert(fs::weakly_canonical(absolute).string()).second) continue;
+        const size_t before = agent_registry().names().size() + env_registry().names().size();
         // RTLD_GLOBAL: a plugin's own typeinfo must match the program's for its registrations.
         if (dlopen(absolute.c_str(), RTLD_NOW | RTLD_GLOBAL) == nullptr) {
             throw std::invalid_argument("--plugin '" + path + "' cannot be loaded: " + dlerror());
+        }
+        if (agent_registry().names().size() + env_registry().names().size() == before) {
+            throw std::invalid_argument(
+                "--plugin '" + path +
+                "' registers no algorithm and no env (build it with acerac_add_plugin(): "
+                "docs/extending.md#out-of-tree-plugins)");
         }
     }
 }

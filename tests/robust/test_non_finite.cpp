@@ -212,6 +212,19 @@ TEST_CASE("a non-finite observation or reward stops the run before the agent see
     CHECK(out.checkpoint_step == (failed_at - 1) / 20 * 20);
 }
 
+TEST_CASE("a non-finite value before the first checkpoint says that none is kept",
+          "[robust][nonfinite]") {
+    g_inject = Inject::kNanReward;
+    g_at = 25;
+    robust_test::TempDir dir;
+    const Outcome out = train(dir.path, 2, 1000);  // the first checkpoint would be at step 1000
+    g_inject = Inject::kNone;
+    CHECK(out.error ==
+          "non-finite reward (nan) of env 1 at step 50: the run stops (it has "
+          "written no checkpoint yet)");
+    CHECK(out.checkpoint_step < 0);
+}
+
 TEST_CASE("a non-finite loss stops training with the step and the metric's name",
           "[robust][nonfinite]") {
     robust_test::TempDir dir;

@@ -134,6 +134,11 @@ else
     fail "resume from step 2000: $(cat "$tmp/err") $(diff "$tmp/badres/results.csv" "$tmp/results.csv.good")"
 fi
 
+# A plugin that registers nothing (any shared library) is refused, not silently accepted.
+printf 'int acerac_test_nothing = 1;\n' | g++ -shared -fPIC -x c++ - -o "$tmp/empty.so"
+expect_error "--plugin registering nothing" "--plugin '$tmp/empty.so' registers no algorithm and no env" \
+    --plugin "$tmp/empty.so" algos
+
 # A config that is not a file: a directory would read as empty and run on defaults.
 mkdir -p "$tmp/confdir"
 expect_error "--config DIR" "cannot read config file '$tmp/confdir': not a regular file" \
