@@ -99,19 +99,16 @@ void StateArchive::optimizer(const std::string& key, torch::optim::Optimizer& o)
             const std::string at =
                 key + "/group" + std::to_string(g) + "/param" + std::to_string(i) + "/";
             const std::string id = c10::guts::to_string(params[i].unsafeGetTensorImpl());
-            if (collecting()) {
+            if (saving() || collecting()) {
                 const auto it = o.state().find(id);
                 if (it == o.state().end()) continue;
                 const auto& s = static_cast<const State&>(*it->second);
-                collect_->push_back(torch::tensor(s.step(), torch::kInt64));
-                collect_->push_back(s.exp_avg().detach().clone());
-                collect_->push_back(s.exp_avg_sq().detach().clone());
-                continue;
-            }
-            if (saving()) {
-                const auto it = o.state().find(id);
-                if (it == o.state().end()) continue;
-                const auto& s = static_cast<const State&>(*it->second);
+                if (collecting()) {
+                    collect_->push_back(torch::tensor(s.step(), torch::kInt64));
+                    collect_->push_back(s.exp_avg().detach().clone());
+                    collect_->push_back(s.exp_avg_sq().detach().clone());
+                    continue;
+                }
                 out_->write(at + "step", torch::tensor(s.step(), torch::kInt64));
                 out_->write(at + "exp_avg", s.exp_avg());
                 out_->write(at + "exp_avg_sq", s.exp_avg_sq());

@@ -42,16 +42,26 @@ void AtomicFile::fail(int err) {
     throw RunFailure("cannot write " + path_ + ": " + std::strerror(err));
 }
 
-void AtomicFile::write(const void* data, size_t size) {
+namespace {
+
+// Writes all `size` bytes to `fd`; 0, or the errno of the write that failed. With SIGXFSZ ignored
+// (the CLI does), a write past the file size limit fails with EFBIG.
+int write_all(int fd, const void* data, size_t size) {
     const char* p = static_cast<const char*>(data);
     while (size > 0) {
-        const ssize_t n = ::write(fd_, p, size);
+        const ssize_t n = ::write(fd, p, size);
         if (n < 0 && errno == EINTR) continue;
-        // SIGXFSZ ignored (the CLI does), a write past the file size limit fails with EFBIG.
-        if (n <= 0) fail(n < 0 ? errno : ENOSPC);
+        if (n <= 0) return n < 0 ? errno : ENOSPC;
         p += n;
         size -= static_cast<size_t>(n);
     }
+    return 0;
+}
+
+}  // namespace
+
+void AtomicFile::write(const void* data, size_t size) {
+    if (const int err = write_all(fd_, data, size)) fail(err);
 }
 
 void AtomicFile::commit() {
@@ -152,21 +162,13 @@ void CsvTable::rewrite() {
 void CsvTable::append(const std::string& text) {
     const int fd = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
     if (fd < 0) write_failed(path_, errno);
-    const char* p = text.data();
-    size_t left = text.size();
-    while (left > 0) {
-        const ssize_t n = ::write(fd, p, left);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {  // e.g. EFBIG past `ulimit -f`, ENOSPC: cut back to the last whole row
-            const int err = n < 0 ? errno : ENOSPC;
-            if (::ftruncate(fd, bytes_) != 0) {
-                // The file keeps a torn tail; a resume cuts it to the checkpoint's size anyway.
-            }
-            ::close(fd);
-            write_failed(path_, err);
+    if (const int err = write_all(fd, text.data(), text.size())) {
+        // e.g. EFBIG past `ulimit -f`, ENOSPC: cut back to the last whole row.
+        if (::ftruncate(fd, bytes_) != 0) {
+            // The file keeps a torn tail; a resume cuts it to the checkpoint's size anyway.
         }
-        p += n;
-        left -= static_cast<size_t>(n);
+        ::close(fd);
+        write_failed(path_, err);
     }
     if (::close(fd) != 0) write_failed(path_, errno);
     for (size_t i = written_; i < rows_.size(); ++i) line_crcs_.push_back(line_crc(rows_[i]));
