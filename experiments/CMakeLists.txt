@@ -3,6 +3,7 @@
 add_subdirectory(render)  # the offscreen renderer and video/frame encoders
 
 add_library(acerac_cli_commands STATIC
+    cli/command_line.cpp
     cli/cmd_algos.cpp
     cli/cmd_envs.cpp
     cli/cmd_evaluate.cpp

@@ -10,6 +10,7 @@
 
 #include "acerac/algorithm/noise_value_critic.h"
 #include "acerac/core/archive.h"
+#include "acerac/core/memory_budget.h"
 #include "acerac/core/noise/noise.h"
 #include "acerac/core/option_checks.h"
 #include "acerac/core/strings.h"
@@ -72,6 +73,19 @@ void AceracOptions::validate() const {
 
 namespace {
 
+// The prefix precisions P_m, m = 1..τ, are two τ x τ x τ float64 tensors and each update's Gram
+// matrices batch x τ x τ (docs/acerac.md#all-prefixes-at-once): τ³ grows fast, so the memory
+// decides before they are built.
+Ar1Precisions budgeted_precisions(const AceracOptions& options, double alpha) {
+    const double tau = static_cast<double>(options.window_length());
+    const double batch = static_cast<double>(options.off_policy().batch_size());
+    require_memory((2 * tau + batch) * tau * tau * sizeof(double),
+                   "--window-length " + std::to_string(options.window_length()) +
+                       ": the prefix precisions and a minibatch's Gram matrices",
+                   "(2 tau + batch) x tau^2 x 8 B");
+    return ar1_prefix_precisions(options.window_length(), alpha);
+}
+
 Mlp make_mlp(int64_t in, int64_t out, const AceracOptions& options) {
     return Mlp(mlp_options(in, out, options.hidden(), options.activation()));
 }
@@ -90,7 +104,7 @@ AceracAgent::AceracAgent(const AgentContext& context, const AceracOptions& optio
       // The exploration stream drives the noise (as the generator ACERAC always seeded from it).
       noise_(make_noise(options_.noise(), num_envs(), act_dim(), context.spec.control_dt,
                         context.spec.max_episode_steps, exploration_rng())),
-      precisions_(ar1_prefix_precisions(options_.window_length(), noise_->markov()->alpha())),
+      precisions_(budgeted_precisions(options_, noise_->markov()->alpha())),
       update_pool_(std::make_unique<ThreadPool>(std::min(context.update_threads, 2))) {
     // Two separate Adam optimisers (β 0.9, 0.999, no weight decay), as the authors.
     actor_optimizer_ = std::make_unique<torch::optim::Adam>(

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "acerac/core/strings.h"
+
 namespace acerac {
 
 const char* to_string(TimeMeaning meaning) {
@@ -19,6 +21,14 @@ const char* to_string(TimeMeaning meaning) {
             return "noise correlation";
     }
     return "?";
+}
+
+int checked_time_scale(int64_t k) {
+    if (k < 1 || k > kMaxTimeScale) {
+        throw std::invalid_argument("--time-scale must be in [1, " + std::to_string(kMaxTimeScale) +
+                                    "] (got " + std::to_string(k) + ")");
+    }
+    return static_cast<int>(k);
 }
 
 double rescale_value(double value, TimeMeaning meaning, int64_t k) {
@@ -38,7 +48,14 @@ double rescale_value(double value, TimeMeaning meaning, int64_t k) {
 
 int64_t rescale_value(int64_t value, TimeMeaning meaning, int64_t k) {
     if (meaning == TimeMeaning::kNone) return value;
-    if (meaning == TimeMeaning::kStepCount) return value * k;
+    if (meaning == TimeMeaning::kStepCount) {
+        int64_t scaled = 0;
+        if (__builtin_mul_overflow(value, k, &scaled)) {
+            throw std::overflow_error(std::to_string(value) + " x " + std::to_string(k) +
+                                      " is beyond int64");
+        }
+        return scaled;
+    }
     throw std::logic_error(std::string("an integer option cannot mean a ") + to_string(meaning));
 }
 
@@ -47,12 +64,23 @@ void TimeScaleRescaler::field(const FieldInfo& info, double& v) {
 }
 
 void TimeScaleRescaler::field(const FieldInfo& info, int64_t& v) {
-    if (!keep_.count(info.name)) v = rescale_value(v, info.time, k_);
+    if (!keep_.count(info.name)) v = rescaled_count(info, v);
 }
 
 void TimeScaleRescaler::field(const FieldInfo& info, std::vector<int64_t>& v) {
     if (keep_.count(info.name)) return;
-    for (auto& x : v) x = rescale_value(x, info.time, k_);
+    for (auto& x : v) x = rescaled_count(info, x);
+}
+
+int64_t TimeScaleRescaler::rescaled_count(const FieldInfo& info, int64_t v) const {
+    try {
+        return rescale_value(v, info.time, k_);
+    } catch (const std::overflow_error&) {
+        throw std::invalid_argument(
+            "--" + kebab(info.name) + " " + std::to_string(v) + " is too large for --time-scale " +
+            std::to_string(k_) + " (the " + to_string(info.time) + " becomes " + std::to_string(v) +
+            " x " + std::to_string(k_) + ", beyond int64)");
+    }
 }
 
 }  // namespace acerac

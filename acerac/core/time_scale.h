@@ -10,8 +10,15 @@
 
 namespace acerac {
 
+// The finest refinement: a 16.5 µs control step for the Bullet envs.
+constexpr int64_t kMaxTimeScale = 1000;
+
+// K as the envs take it; throws std::invalid_argument "--time-scale must be in [1, 1000] (got K)".
+int checked_time_scale(int64_t k);
+
 double rescale_value(double value, TimeMeaning meaning, int64_t k);
-int64_t rescale_value(int64_t value, TimeMeaning meaning, int64_t k);  // step counts only
+// Step counts only; throws std::overflow_error when value x k leaves int64.
+int64_t rescale_value(int64_t value, TimeMeaning meaning, int64_t k);
 
 // Rescales every field it visits whose name is not in `keep` (options given explicitly, taken as
 // meant for this K).
@@ -25,6 +32,7 @@ class TimeScaleRescaler : public OptionVisitor {
     void field(const FieldInfo& info, std::vector<int64_t>& v) override;
 
   private:
+    int64_t rescaled_count(const FieldInfo& info, int64_t v) const;
     int64_t k_;
     std::set<std::string> keep_;
 };

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "acerac/core/strings.h"
+#include "acerac/core/time_scale.h"
 #include "acerac/core/training/episode_tracker.h"
 #include "acerac/core/training/finite_checks.h"
 #include "acerac/core/training/progress_line.h"
@@ -22,6 +23,14 @@ void TrainOptions::validate() const {
                                         " (got " + std::to_string(v) + ")");
         }
     };
+    // Upper bounds keep every count within what the loop computes with (an int per env slot,
+    // a thread per env or update worker, 1000 x finer steps at most) before the memory budget.
+    auto at_most = [](const char* name, int64_t v, int64_t max) {
+        if (v > max) {
+            throw std::invalid_argument("--" + kebab(name) + " must be <= " + std::to_string(max) +
+                                        " (got " + std::to_string(v) + ")");
+        }
+    };
     at_least("steps", steps_, 0);
     at_least("seed", seed_, 0);
     at_least("eval_every", eval_every_, 1);
@@ -31,8 +40,18 @@ void TrainOptions::validate() const {
     at_least("update_threads", update_threads_, 1);
     at_least("log_every", log_every_, 1);
     at_least("checkpoint_every", checkpoint_every_, 0);
-    at_least("time_scale", time_scale_, 1);
+    checked_time_scale(time_scale_);
     at_least("record_every", record_every_, 0);
+    at_most("num_envs", num_envs_, kMaxEnvs);
+    at_most("eval_episodes", eval_episodes_, kMaxEnvs);
+    at_most("env_threads", env_threads_, kMaxThreads);
+    at_most("update_threads", update_threads_, kMaxThreads);
+    if (steps_ > 0 && steps_ < num_envs_) {
+        // One vector step advances every env: fewer steps than envs cannot be counted exactly.
+        throw std::invalid_argument(
+            "--steps " + std::to_string(steps_) + " is fewer than one step of all --num-envs " +
+            std::to_string(num_envs_) + " envs (a vector step advances every env)");
+    }
     if (record_every_ > 0 && record_every_ % eval_every_ != 0) {
         throw std::invalid_argument("--record-every must be a multiple of --eval-every (got " +
                                     std::to_string(record_every_) + " and " +
@@ -125,7 +144,7 @@ class TrainingRun {
   private:
     std::unique_ptr<VecEnv> make_env(int64_t n) const {
         EnvOptions env_options;
-        env_options.time_scale = static_cast<int>(o_.time_scale());
+        env_options.time_scale = checked_time_scale(o_.time_scale());
         return make_vec_env(s_.env_name, env_options, static_cast<int>(n),
                             static_cast<int>(o_.env_threads()));
     }

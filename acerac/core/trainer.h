@@ -36,7 +36,9 @@ struct TrainOptions {
     // The actions' power above this frequency counts as shaking (5 Hz).
     TORCH_ARG(double, smoothness_cutoff_hz) = kDefaultSmoothnessCutoffHz;
 
-  public:  // TORCH_ARG leaves the members private
+  public:                                         // TORCH_ARG leaves the members private
+    static constexpr int64_t kMaxEnvs = 1 << 30;  // env slots are ints (and the memory decides)
+    static constexpr int64_t kMaxThreads = 1024;
     template <typename F>
     void for_each_field(F&& f) {
         using T = TimeMeaning;

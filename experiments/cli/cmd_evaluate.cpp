@@ -1,4 +1,6 @@
 // acerac evaluate: deterministic episodes of a run's last checkpoint, optionally filmed.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -6,6 +8,7 @@
 #include "acerac/core/config_file.h"
 #include "acerac/core/env_registry.h"
 #include "acerac/core/strings.h"
+#include "acerac/core/time_scale.h"
 #include "acerac/core/trainer.h"
 #include "acerac/core/training/checkpoint.h"
 #include "acerac/core/training/evaluation.h"
@@ -26,12 +29,59 @@ struct EvaluateArgs {
     RecordingArgs recording;       // --record / --frames: film the evaluated episodes
 };
 
+constexpr int64_t kBatch = 100;  // episodes (envs) at a time
+
+// Mean and population sd of returns, mean length and the length-weighted smoothness over all
+// batches (Chan et al.'s pairwise update of count, mean and squared deviations).
+class EpisodeTotals {
+  public:
+    void add(const EvalResult& r) {
+        const double n = static_cast<double>(r.returns.size()), total = count_ + n;
+        const double delta = r.return_mean - mean_;
+        m2_ += r.return_std * r.return_std * n + delta * delta * count_ * n / total;
+        mean_ += delta * n / total;
+        length_sum_ += r.length_mean * n;
+        smooth_.add(r.smoothness, r.length_mean * n);
+        count_ = total;
+    }
+    EvalResult result() const {
+        EvalResult r;
+        r.return_mean = mean_;
+        r.return_std = std::sqrt(m2_ / count_);
+        r.length_mean = length_sum_ / count_;
+        r.smoothness = smooth_.mean();
+        return r;
+    }
+
+  private:
+    double count_ = 0, mean_ = 0, m2_ = 0, length_sum_ = 0;
+    SmoothnessAccumulator smooth_;
+};
+
+// A fresh env per episode, seeded as the evaluated one: the same episodes, filmed.
+void film_and_compare(Agent& agent, const std::string& env, const EnvOptions& env_options,
+                      int64_t first, uint64_t seed, const EvalResult& evaluated,
+                      render::Recorder& recorder) {
+    const auto filmed = film_policy(agent, env, env_options,
+                                    static_cast<int64_t>(evaluated.returns.size()), seed, recorder);
+    for (size_t i = 0; i < filmed.size(); ++i) {
+        if (filmed[i].episode_return != evaluated.returns[i]) {
+            std::fprintf(stderr, "warning: filmed episode %lld scored %s, evaluated %s\n",
+                         static_cast<long long>(first + static_cast<int64_t>(i)),
+                         format_double(filmed[i].episode_return).c_str(),
+                         format_double(evaluated.returns[i]).c_str());
+        }
+    }
+}
+
 void run_evaluate(const EvaluateArgs& args) {
     if (args.episodes < 1) {
         throw std::invalid_argument("--episodes must be >= 1 (got " +
                                     std::to_string(args.episodes) + ")");
     }
-    if (args.seed < 0) throw std::invalid_argument("--seed must be >= 0");
+    if (args.seed < 0) {
+        throw std::invalid_argument("--seed must be >= 0 (got " + std::to_string(args.seed) + ")");
+    }
     const std::string config = args.run_dir + "/config.ini";
     const std::string checkpoint = Checkpoint::path_in(args.run_dir);
     if (!fs::exists(config)) {
@@ -53,8 +103,11 @@ void run_evaluate(const EvaluateArgs& args) {
     apply_config(&holder, file, renamed_options(options, factory.get()), {"algo", "env"});
     const EnvEntry& env_entry = env_registry().get(env);
     EnvOptions env_options;
-    env_options.time_scale = static_cast<int>(options.time_scale());
-    auto eval_env = make_vec_env(env, env_options, static_cast<int>(args.episodes), 1);
+    env_options.time_scale = checked_time_scale(options.time_scale());
+    // Episodes run kBatch at a time and their rows are printed as each batch ends, so memory
+    // stays that of kBatch envs however many episodes are asked for.
+    const int batch = static_cast<int>(std::min<int64_t>(args.episodes, kBatch));
+    auto eval_env = make_vec_env(env, env_options, batch, 1);
     AgentContext context{eval_env->spec(), static_cast<int>(options.num_envs()),
                          static_cast<uint64_t>(options.seed()), 1};
     auto agent = factory->make(context);
@@ -68,32 +121,30 @@ void run_evaluate(const EvaluateArgs& args) {
     parts.agent = agent.get();
     parts.global_rng = false;
     Checkpoint(checkpoint, algo, env_entry.name).load(parts);
-    EvalResult r = evaluate(*agent, *eval_env, static_cast<int>(args.episodes),
-                            static_cast<uint64_t>(args.seed), options.smoothness_cutoff_hz());
-    if (recorder) {
-        // A fresh env per episode, seeded as the evaluated one: the same episodes, filmed.
-        const auto filmed = film_policy(*agent, env_entry.name, env_options, args.episodes,
-                                        static_cast<uint64_t>(args.seed), *recorder);
-        recorder->finish();
-        for (int64_t i = 0; i < args.episodes; ++i) {
-            if (filmed[i].episode_return != r.returns[i]) {
-                std::fprintf(stderr, "warning: filmed episode %lld scored %s, evaluated %s\n",
-                             static_cast<long long>(i),
-                             format_double(filmed[i].episode_return).c_str(),
-                             format_double(r.returns[i]).c_str());
-            }
+    std::printf("episode,seed,return,length\n");
+    EpisodeTotals totals;
+    for (int64_t first = 0; first < args.episodes; first += batch) {
+        const int n = static_cast<int>(std::min<int64_t>(batch, args.episodes - first));
+        const uint64_t seed = static_cast<uint64_t>(args.seed) + static_cast<uint64_t>(first);
+        const EvalResult r = evaluate(*agent, *eval_env, n, seed, options.smoothness_cutoff_hz());
+        for (int i = 0; i < n; ++i) {
+            std::printf("%lld,%llu,%s,%.0f\n", static_cast<long long>(first + i),
+                        static_cast<unsigned long long>(seed + static_cast<uint64_t>(i)),
+                        format_double(r.returns[i]).c_str(), r.lengths[i]);
         }
+        std::fflush(stdout);
+        totals.add(r);
+        if (recorder)
+            film_and_compare(*agent, env_entry.name, env_options, first, seed, r, *recorder);
+    }
+    if (recorder) {
+        recorder->finish();
         std::fprintf(stderr, "recorded %ld frames (%.3f frames/s) to %s\n", recorder->frames(),
                      recorder->frame_rate().value(),
                      (args.recording.frames.empty() ? args.recording.record : args.recording.frames)
                          .c_str());
     }
-    std::printf("episode,seed,return,length\n");
-    for (int64_t i = 0; i < args.episodes; ++i) {
-        std::printf("%lld,%lld,%s,%.0f\n", static_cast<long long>(i),
-                    static_cast<long long>(args.seed + i), format_double(r.returns[i]).c_str(),
-                    r.lengths[i]);
-    }
+    const EvalResult r = totals.result();
     std::fprintf(stderr,
                  "%s on %s, checkpoint at step %lld: return %.2f ± %.2f over %lld episodes, "
                  "length %.1f, action msd %.4f, mean frequency %.2f Hz\n",

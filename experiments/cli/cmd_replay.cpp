@@ -8,6 +8,7 @@
 #include "acerac/core/env_registry.h"
 #include "acerac/core/run_files.h"
 #include "acerac/core/strings.h"
+#include "acerac/core/time_scale.h"
 #include "experiments/cli/commands.h"
 
 namespace acerac::cli {
@@ -54,12 +55,8 @@ std::vector<std::vector<double>> read_actions(const std::string& path, int act_d
 }
 
 void run_replay(const ReplayArgs& args) {
-    if (args.time_scale < 1) {
-        throw std::invalid_argument("--time-scale must be >= 1 (got " +
-                                    std::to_string(args.time_scale) + ")");
-    }
     EnvOptions options;
-    options.time_scale = static_cast<int>(args.time_scale);
+    options.time_scale = checked_time_scale(args.time_scale);
     auto env = env_registry().make(args.env, options);
     const EnvSpec& spec = env->spec();
     std::vector<double> qpos;

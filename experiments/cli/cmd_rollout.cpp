@@ -11,6 +11,7 @@
 #include <string>
 
 #include "acerac/core/env_registry.h"
+#include "acerac/core/memory_budget.h"
 #include "acerac/core/noise/noise.h"
 #include "acerac/core/run_files.h"
 #include "acerac/core/seeding.h"
@@ -62,14 +63,17 @@ void run_rollout(const RolloutArgs& args) {
         throw std::invalid_argument("--episodes must be >= 1 (got " +
                                     std::to_string(args.episodes) + ")");
     }
-    if (args.seed < 0) throw std::invalid_argument("--seed must be >= 0");
+    if (args.seed < 0) {
+        throw std::invalid_argument("--seed must be >= 0 (got " + std::to_string(args.seed) + ")");
+    }
+    // The rows are kept until the end (--out is written atomically): ~120 bytes each.
+    constexpr double kRowBytes = 120;
+    require_memory(static_cast<double>(args.episodes) * kRowBytes,
+                   "--episodes " + std::to_string(args.episodes) + ": the rollout's rows",
+                   std::to_string(args.episodes) + " x " + format_bytes(kRowBytes));
     const FixedPolicy policy = parse_policy(args.policy);
     EnvOptions options;
-    options.time_scale = static_cast<int>(args.time_scale);
-    if (args.time_scale < 1) {
-        throw std::invalid_argument("--time-scale must be >= 1 (got " +
-                                    std::to_string(args.time_scale) + ")");
-    }
+    options.time_scale = checked_time_scale(args.time_scale);
     // One env stepped directly, with the VecEnv's action mapping (normalised [-1, 1] onto the
     // env's bounds) and episode bookkeeping, so the returns are those of a VecEnv rollout.
     std::unique_ptr<Env> env = env_registry().make(args.env, options);
@@ -189,7 +193,7 @@ void add_rollout_command(CLI::App& app) {
                 throw std::invalid_argument(std::string(flag) + " needs --noise");
         }
         // The same process as `train --time-scale K` would explore with (docs/training.md).
-        if (args->time_scale > 1) {
+        if (checked_time_scale(args->time_scale) > 1) {
             TimeScaleRescaler rescale(args->time_scale, explicit_fields(*cmd));
             visit_options(args->noise, rescale);
         }

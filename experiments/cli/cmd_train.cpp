@@ -76,7 +76,7 @@ std::function<void(Agent&, int64_t, uint64_t)> filming(const TrainArgs& args,
     const std::string videos = run_dir + "/videos";
     fs::create_directories(videos);
     EnvOptions env_options;
-    env_options.time_scale = static_cast<int>(args.options.time_scale());
+    env_options.time_scale = checked_time_scale(args.options.time_scale());
     const std::string env = env_registry().get(args.env).name, algo = args.algo;
     const int64_t every = args.options.record_every();
     return [=](Agent& agent, int64_t step, uint64_t seed) {
@@ -133,6 +133,7 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     if (args.env.empty()) throw std::invalid_argument("train: --env is required");
     const EnvEntry& env_entry = env_registry().get(args.env);  // throws for unknown names
     if (!args.factory) agent_registry().get(args.algo);        // throws: unknown algorithm
+    checked_time_scale(args.options.time_scale());  // before anything is multiplied by it
     if (args.options.time_scale() > 1 && args.options.rescale_for_time_scale()) {
         TimeScaleRescaler rescale(args.options.time_scale(), explicit_flags);
         visit_options(args.options, rescale);
@@ -155,7 +156,7 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     }
 
     EnvOptions env_options;
-    env_options.time_scale = static_cast<int>(args.options.time_scale());
+    env_options.time_scale = checked_time_scale(args.options.time_scale());
     // The probe env checks the env options before any file exists, and measures what each of
     // the run's envs will take.
     const double heap_before = heap_in_use_bytes();

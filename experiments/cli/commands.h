@@ -33,6 +33,10 @@ std::map<std::string, std::string> renamed_options(TrainOptions& options, AgentF
 std::string default_config_path(const std::string& algo, const std::string& env,
                                 const std::string& config_set = "");
 
+// The whole command line (argv[0] is the program): parses it, runs the subcommand and returns
+// the exit code, after one "error: ..." line on stderr for bad input (2) or a failed run (1).
+int run_command_line(int argc, char** argv);
+
 // Exit code set by a command that finished without an error but not normally (interrupted).
 int& exit_code();
 // Value of `--name X` or `--name=X` in argv, or "" when absent.

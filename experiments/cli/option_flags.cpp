@@ -1,6 +1,9 @@
 #include "experiments/cli/option_flags.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <limits>
 #include <stdexcept>
 
 #include "acerac/core/strings.h"
@@ -83,11 +86,42 @@ void apply_config(CLI::App* cmd, const ConfigFile& file,
             opt->add_result(entry.values);
             opt->run_callback();
             if (sources) (*sources)[key] = file.path;
-        } catch (const CLI::Error&) {
+        } catch (const CLI::Error& e) {
             throw std::invalid_argument(where + ": key '" + entry.key + "': bad value '" +
-                                        join(entry.values, " ") + "'");
+                                        join(entry.values, " ") + "' (" + e.what() + ")");
         }
     }
+}
+
+namespace {
+
+// "" when text is a decimal integer in int64's range, else why not.
+std::string integer_problem(const std::string& text) {
+    size_t digits_from = (!text.empty() && (text[0] == '-' || text[0] == '+')) ? 1 : 0;
+    if (digits_from == text.size()) return "'" + text + "' is not an integer";
+    for (size_t i = digits_from; i < text.size(); ++i) {
+        if (text[i] < '0' || text[i] > '9') return "'" + text + "' is not an integer";
+    }
+    errno = 0;
+    (void)std::strtoll(text.c_str(), nullptr, 10);
+    if (errno == ERANGE) {
+        return "'" + text + "' is out of range (" +
+               (text[0] == '-' ? "at least " + std::to_string(std::numeric_limits<int64_t>::min())
+                               : "at most " + std::to_string(std::numeric_limits<int64_t>::max())) +
+               ")";
+    }
+    return "";
+}
+
+}  // namespace
+
+void require_plain_integers(CLI::App& app) {
+    static const CLI::Validator plain_integer(integer_problem, "", "plain integer");
+    for (CLI::Option* opt : app.get_options()) {
+        const std::string type = opt->get_type_name();
+        if (type == "INT" || type.rfind("INT:", 0) == 0) opt->check(plain_integer);
+    }
+    for (CLI::App* sub : app.get_subcommands({})) require_plain_integers(*sub);
 }
 
 std::vector<std::string> rename_flags(const std::vector<std::string>& args,

@@ -84,6 +84,12 @@ void apply_config(CLI::App* cmd, const ConfigFile& file,
                   const std::set<std::string>& ignored = {},
                   std::map<std::string, std::string>* sources = nullptr);
 
+// Every integer option of app and its subcommands (CLI11's INT type) accepts plain decimal
+// integers within int64 only, on the command line and in config files alike: CLI11 2.1 reads
+// them with strtoll in base 0, so an out-of-range value silently became 9223372036854775807 and
+// "010" was octal. A value of a narrower type is range-checked by CLI11's own conversion.
+void require_plain_integers(CLI::App& app);
+
 // argv with deprecated flag names replaced by their current ones (one warning line each).
 std::vector<std::string> rename_flags(const std::vector<std::string>& args,
                                       const std::map<std::string, std::string>& renames);

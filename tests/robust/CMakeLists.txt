@@ -2,7 +2,7 @@
 # and seeded mutation fuzzing of every reader (config, CSV, MJCF robot, checkpoint).
 # corpus/ holds inputs that once broke a reader.
 acerac_add_test(test_robust
-    SOURCES test_robust.cpp test_fuzz.cpp test_non_finite.cpp
+    SOURCES test_robust.cpp test_fuzz.cpp test_non_finite.cpp test_int_options.cpp
     LIBS acerac_cli_commands acerac::components)
 target_compile_definitions(test_robust PRIVATE
     ACERAC_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/corpus")

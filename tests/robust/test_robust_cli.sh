@@ -251,5 +251,20 @@ ACERAC_AVAILABLE_MEMORY=10000 "$bin" train --resume "$tmp/ck" > /dev/null 2> "$t
     || fail "memory check of a checkpoint: exit $rc $(cat "$tmp/err")"
 "$bin" train --resume "$tmp/ck" > /dev/null 2>&1 && pass "the intact checkpoint resumes" || fail "intact checkpoint does not resume"
 
+# A huge --episodes streams its rows in batches at a steady memory (once it read 4294967297 as 1
+# env slot, printed garbage rows and crashed): after 4 s the rows so far are well-formed.
+(ulimit -v 6291456; timeout -s TERM 4 "$bin" evaluate --run-dir "$tmp/ck" --episodes 4294967297 \
+    > "$tmp/many.csv" 2> "$tmp/err"); rc=$?
+# (Batches of 100: a policy's batched products round by the batch size, so compare with 100.)
+"$bin" evaluate --run-dir "$tmp/ck" --episodes 100 2> /dev/null | head -4 > "$tmp/three.csv"
+rows=$(($(wc -l < "$tmp/many.csv") - 1))
+if [ $rc -eq 124 ] && [ $rows -ge 100 ] && [ "$(head -4 "$tmp/many.csv")" = "$(cat "$tmp/three.csv")" ] &&
+    ! sed '$d' "$tmp/many.csv" |  # (the last row may be cut by the signal)
+    grep -vqE '^(episode,seed,return,length|[0-9]+,[0-9]+,-?[0-9.e+-]+,[0-9]+)$'; then
+    pass "evaluate --episodes 4294967297: $rows well-formed rows in 4 s, the first three as --episodes 100's"
+else
+    fail "evaluate --episodes 4294967297: exit $rc, $rows rows, $(head -c 300 "$tmp/err")"
+fi
+
 echo "$fails failure(s)"
 [ $fails -eq 0 ]
