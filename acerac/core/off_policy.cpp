@@ -2,8 +2,11 @@
 
 #include <torch/torch.h>
 
+#include <limits>
+
 #include "acerac/core/memory_budget.h"
 #include "acerac/core/option_checks.h"
+#include "acerac/core/training/stop_signals.h"
 
 namespace acerac {
 
@@ -32,6 +35,12 @@ OffPolicyAgent::OffPolicyAgent(const AgentContext& context, const OffPolicyOptio
       replay_(column_capacity(options, context.num_envs), context.num_envs, stored_fields(),
               "--buffer-size " + std::to_string(options.buffer_size()) + ": the replay") {
     // A minibatch gathers batch_size stored transitions at least (activations come on top).
+    // An update takes gradient_steps per env: that product must be a count.
+    if (options.gradient_steps() > std::numeric_limits<int64_t>::max() / context.num_envs) {
+        throw std::invalid_argument("--gradient-steps " + std::to_string(options.gradient_steps()) +
+                                    " x --num-envs " + std::to_string(context.num_envs) +
+                                    " gradient steps per update is beyond int64");
+    }
     const double row = ReplayStorage::transition_bytes(stored_fields());
     require_memory(static_cast<double>(options.batch_size()) * row,
                    "--batch-size " + std::to_string(options.batch_size()) + ": a minibatch",
@@ -48,6 +57,7 @@ Metrics OffPolicyAgent::update() {
     const int64_t steps = options_.gradient_steps() * num_envs();
     MetricsMean mean;
     for (int64_t k = 0; k < steps; ++k) {
+        check_stop_now();  // a stop that cannot wait ends a long update here
         mean.add(gradient_step());
         ++gradient_steps_done_;
     }

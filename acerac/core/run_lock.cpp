@@ -10,7 +10,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "acerac/core/run_failure.h"
+
 namespace acerac {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -44,7 +48,8 @@ RunLock::RunLock(const std::string& run_dir) {
     // O_CLOEXEC: a child program (an encoder) must not keep the run locked after we die.
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0) {
-        throw std::runtime_error("cannot create lock file " + path + ": " + std::strerror(errno));
+        // A folder that cannot be written (read-only, full): the run fails, the input was fine.
+        throw RunFailure("cannot create lock file " + path + ": " + std::strerror(errno));
     }
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
         const int err = errno;
@@ -52,12 +57,25 @@ RunLock::RunLock(const std::string& run_dir) {
         ::close(fd_);
         fd_ = -1;
         if (err == EWOULDBLOCK) in_use(run_dir, pid);
-        throw std::runtime_error("cannot lock " + path + ": " + std::strerror(err));
+        throw RunFailure("cannot lock " + path + ": " + std::strerror(err));
     }
     const std::string pid = std::to_string(::getpid()) + "\n";
     if (::ftruncate(fd_, 0) != 0 ||
         ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
         // The lock holds without the pid; a second process then reports the holder as '?'.
+    }
+    remove_stale_temp_files(run_dir);
+}
+
+void RunLock::remove_stale_temp_files(const std::string& run_dir) {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(run_dir, ec)) {
+        const std::string name = entry.path().filename().string();
+        const size_t at = name.rfind(".tmp");
+        if (at == std::string::npos || at == 0 || !entry.is_regular_file(ec)) continue;
+        const std::string tail = name.substr(at + 4);
+        if (tail.find_first_not_of("0123456789") != std::string::npos) continue;
+        fs::remove(entry.path(), ec);  // best effort: a file we cannot remove harms nothing
     }
 }
 
@@ -83,7 +101,6 @@ void RunLock::require_unused(const std::string& run_dir) {
 }
 
 bool path_is_inside(const std::string& path, const std::string& dir) {
-    namespace fs = std::filesystem;
     std::error_code ec;
     const fs::path p = fs::weakly_canonical(fs::absolute(path), ec);
     const fs::path d = fs::weakly_canonical(fs::absolute(dir), ec);

@@ -11,7 +11,7 @@ namespace acerac {
 class RunLock {
   public:
     // Locks run_dir (which must exist). Throws std::invalid_argument naming the holder's pid when
-    // another process holds it, std::runtime_error when the lock file cannot be created.
+    // another process holds it, RunFailure (a failed write) when the lock file cannot be created.
     explicit RunLock(const std::string& run_dir);
     ~RunLock();
     RunLock(const RunLock&) = delete;
@@ -25,6 +25,9 @@ class RunLock {
     static void require_unused(const std::string& run_dir);
 
   private:
+    // With the lock held the folder is ours: the temporary files of atomic writes that a killed
+    // process left behind (NAME.tmp, NAME.tmp<pid>) go.
+    static void remove_stale_temp_files(const std::string& run_dir);
     int fd_ = -1;
 };
 

@@ -85,11 +85,36 @@ class TrainingRun {
     }
 
     TrainResult run() {
-        LoopCounters& c = parts_.counters;
         const bool resumed = s_.resume && checkpoint_.exists();
         resumed ? resume() : start();
-        ProgressLine line(s_.logger, o_.steps(), c.step);
         StopSignals stop;
+        try {
+            loop(stop);
+        } catch (const StopNow& e) {
+            // Mid-way through an update or a save: that state is not saved, the last checkpoint
+            // stands (the run's files are cut back to it on resume).
+            s_.logger->info(
+                "{}: stopped at once, mid-way through step {}, without a checkpoint; "
+                "{}",
+                e.what(), parts_.counters.step, last_checkpoint_words());
+            out_.interrupted = true;
+        }
+        out_.steps = parts_.counters.step;
+        out_.wall_time_s = elapsed_s();
+        return out_;
+    }
+
+  private:
+    // The words a stop without a checkpoint ends with.
+    std::string last_checkpoint_words() const {
+        if (!checkpoint_.exists())
+            return "the run has no checkpoint yet: --resume " + s_.run_dir + " starts it over";
+        return "continue from the last one with --resume " + s_.run_dir;
+    }
+
+    void loop(StopSignals& stop) {
+        LoopCounters& c = parts_.counters;
+        ProgressLine line(s_.logger, o_.steps(), c.step);
         Agent& agent = *s_.agent;
         const int n_envs = train_env_->num_envs();
         int64_t saved_at = -1;
@@ -123,6 +148,7 @@ class TrainingRun {
                 saved_at = c.step;
             }
             if (stop.received() != 0) {
+                stop.answering();  // a second signal still cuts the save short
                 save_checkpoint();
                 line.clear();
                 s_.logger->info(
@@ -136,12 +162,8 @@ class TrainingRun {
         // shorter than --checkpoint-every.
         if (!out_.interrupted && o_.checkpoint_every() > 0 && saved_at != c.step) save_checkpoint();
         line.clear();
-        out_.steps = c.step;
-        out_.wall_time_s = elapsed_s();
-        return out_;
     }
 
-  private:
     std::unique_ptr<VecEnv> make_env(int64_t n) const {
         EnvOptions env_options;
         env_options.time_scale = checked_time_scale(o_.time_scale());

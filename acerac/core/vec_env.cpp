@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "acerac/core/env_registry.h"
+#include "acerac/core/training/stop_signals.h"
 
 namespace acerac {
 
@@ -123,16 +124,81 @@ void VecEnv::save(TensorArchive& archive) const {
     archive.write("running_return", torch::tensor(running_return_, torch::kFloat64));
     archive.write("running_length", torch::tensor(std::vector<int64_t>(running_length_.begin(),
                                                                        running_length_.end())));
+    // Every env's state bytes back to back, with their sizes: two records however many envs, so
+    // saving is linear in their number (docs/checkpoints.md#whats-inside).
+    std::string states;
+    std::vector<int64_t> sizes(envs_.size());
     for (int i = 0; i < num_envs(); ++i) {
+        if (i % 1024 == 0) check_stop_now();
         std::string bytes;
         if (!envs_[i]->save_state(bytes)) {
             throw std::runtime_error("env " + spec().name + " cannot save its state");
         }
-        auto t = torch::empty({static_cast<int64_t>(bytes.size())}, torch::kUInt8);
-        std::memcpy(t.data_ptr(), bytes.data(), bytes.size());
-        archive.write("env" + std::to_string(i), t);
+        sizes[i] = static_cast<int64_t>(bytes.size());
+        states += bytes;
     }
+    auto t = torch::empty({static_cast<int64_t>(states.size())}, torch::kUInt8);
+    if (!states.empty()) std::memcpy(t.data_ptr(), states.data(), states.size());
+    archive.write("env_states", t);
+    archive.write("env_state_sizes", torch::tensor(sizes, torch::kInt64));
 }
+
+namespace {
+
+// Env i's state bytes: from the packed records, or from "env<i>" as checkpoints before the packed
+// layout stored them.
+class EnvStates {
+  public:
+    EnvStates(const TensorArchive& archive, int num_envs) : archive_(archive) {
+        packed_ = archive.try_read("env_state_sizes", sizes_);
+        if (!packed_) return;
+        archive.read("env_states", states_);
+        if (sizes_.scalar_type() != torch::kInt64 || sizes_.dim() != 1 ||
+            sizes_.size(0) != num_envs || states_.scalar_type() != torch::kUInt8 ||
+            states_.dim() != 1) {
+            throw std::runtime_error("checkpoint: env_states/env_state_sizes are not " +
+                                     std::to_string(num_envs) + " byte strings");
+        }
+        sizes_ = sizes_.contiguous();
+        states_ = states_.contiguous();
+        int64_t total = 0;
+        for (int64_t i = 0; i < num_envs; ++i) {
+            const int64_t size = sizes_.data_ptr<int64_t>()[i];
+            if (size < 0 || size > states_.numel() - total) {
+                throw std::runtime_error("checkpoint: env_state_sizes do not tile env_states");
+            }
+            total += size;
+        }
+        if (total != states_.numel())
+            throw std::runtime_error("checkpoint: env_state_sizes do not tile env_states");
+    }
+
+    std::string next(int i) {
+        if (packed_) {
+            const int64_t size = sizes_.data_ptr<int64_t>()[i];
+            std::string bytes(static_cast<const char*>(states_.data_ptr()) + offset_,
+                              static_cast<size_t>(size));
+            offset_ += size;
+            return bytes;
+        }
+        torch::Tensor t;
+        archive_.read("env" + std::to_string(i), t);
+        if (t.scalar_type() != torch::kUInt8 || t.dim() != 1) {
+            throw std::runtime_error("checkpoint: env" + std::to_string(i) +
+                                     " is not a byte array");
+        }
+        t = t.contiguous();
+        return std::string(static_cast<const char*>(t.data_ptr()), t.numel());
+    }
+
+  private:
+    const TensorArchive& archive_;
+    bool packed_ = false;
+    torch::Tensor sizes_, states_;
+    int64_t offset_ = 0;
+};
+
+}  // namespace
 
 void VecEnv::load(const TensorArchive& archive) {
     torch::Tensor n, ret, len;
@@ -152,17 +218,18 @@ void VecEnv::load(const TensorArchive& archive) {
     episode_start_.copy_(start);
     archive.read("running_return", ret);
     archive.read("running_length", len);
+    if (ret.scalar_type() != torch::kFloat64 || len.scalar_type() != torch::kInt64 ||
+        ret.numel() != num_envs() || len.numel() != num_envs()) {
+        throw std::runtime_error("checkpoint: running_return/running_length are not " +
+                                 std::to_string(num_envs()) + " float64/int64 values");
+    }
+    ret = ret.contiguous();
+    len = len.contiguous();
+    EnvStates states(archive, num_envs());
     for (int i = 0; i < num_envs(); ++i) {
-        running_return_[i] = ret[i].item<double>();
-        running_length_[i] = len[i].item<int64_t>();
-        torch::Tensor t;
-        archive.read("env" + std::to_string(i), t);
-        if (t.scalar_type() != torch::kUInt8 || t.dim() != 1) {
-            throw std::runtime_error("checkpoint: env" + std::to_string(i) +
-                                     " is not a byte array");
-        }
-        t = t.contiguous();
-        std::string bytes(static_cast<const char*>(t.data_ptr()), t.numel());
+        running_return_[i] = ret.data_ptr<double>()[i];
+        running_length_[i] = len.data_ptr<int64_t>()[i];
+        const std::string bytes = states.next(i);
         if (!envs_[i]->load_state(bytes)) {
             throw std::runtime_error("env " + spec().name + " cannot load its state");
         }

@@ -11,6 +11,7 @@
 #include "acerac/core/archive.h"
 #include "acerac/core/option_checks.h"
 #include "acerac/core/strings.h"
+#include "acerac/core/training/stop_signals.h"
 
 namespace acerac::ppo {
 
@@ -274,6 +275,7 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
             torch::randperm(B, sampling_rng(), torch::TensorOptions().dtype(torch::kInt64));
         epoch_kl_sum = 0, epoch_minibatches = 0;
         for (int64_t start = 0; start < B; start += options_.batch_size()) {
+            check_stop_now();  // a stop that cannot wait ends a long update here
             const torch::Tensor idx =
                 perm.narrow(0, start, std::min(options_.batch_size(), B - start));
             const torch::Tensor mb_obs = obs.index({idx});

@@ -13,3 +13,8 @@ add_executable(update_bench update_bench.cpp)
 target_link_libraries(update_bench PRIVATE acerac::components)
 target_precompile_headers(update_bench REUSE_FROM acerac_core)
 acerac_set_warnings(update_bench)
+
+add_executable(checkpoint_bench checkpoint_bench.cpp)
+target_link_libraries(checkpoint_bench PRIVATE acerac::components)
+target_precompile_headers(checkpoint_bench REUSE_FROM acerac_core)
+acerac_set_warnings(checkpoint_bench)

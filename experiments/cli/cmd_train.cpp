@@ -96,6 +96,17 @@ std::function<void(Agent&, int64_t, uint64_t)> filming(const TrainArgs& args,
     };
 }
 
+// "--algo is required", saying which file was read for it and when that file is empty.
+std::string missing(const TrainArgs& args, const std::string& key) {
+    if (args.config.empty()) return "train: --" + key + " is required";
+    std::error_code ec;
+    const bool empty = fs::file_size(args.config, ec) == 0 && !ec;
+    const std::string note = empty ? " (the file is empty)" : "";
+    if (!args.resume.empty()) return "--resume: " + args.config + " names no " + key + note;
+    return "train: --" + key + " is required: neither the command line nor " + args.config +
+           " gives it" + note;
+}
+
 void run_train(TrainArgs& args, CLI::App* cmd) {
     if (!args.resume.empty()) {
         if (!args.config.empty())
@@ -129,8 +140,8 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
         apply_config(cmd, read_config_file(args.config), renames, {}, &sources);
     if (!args.default_config.empty())
         apply_config(cmd, read_config_file(args.default_config), renames, {}, &sources);
-    if (args.algo.empty()) throw std::invalid_argument("train: --algo is required");
-    if (args.env.empty()) throw std::invalid_argument("train: --env is required");
+    if (args.algo.empty()) throw std::invalid_argument(missing(args, "algo"));
+    if (args.env.empty()) throw std::invalid_argument(missing(args, "env"));
     const EnvEntry& env_entry = env_registry().get(args.env);  // throws for unknown names
     if (!args.factory) agent_registry().get(args.algo);        // throws: unknown algorithm
     checked_time_scale(args.options.time_scale());  // before anything is multiplied by it

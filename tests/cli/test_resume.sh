@@ -93,6 +93,22 @@ next_time=$(sed -n "$((rows + 1))p" "$tmp/term/results.csv" | cut -d, -f5)
 awk -v a="$last_time" -v b="$next_time" 'BEGIN { exit !(b != "" && b + 0 >= a + 0 && b + 0 >= 2) }' \
     && pass "wall_time_s runs on after a resume ($last_time s, then $next_time s)" \
     || fail "wall_time_s after the resume: $last_time s before it, then '$next_time' s"
+# A signal inside a long update (1000 envs x 50 gradient steps each, several seconds) is honoured
+# within the grace of 2 s, without a checkpoint of the half-done update; the one before it stays.
+"$bin" train --algo td3 --env Pendulum --steps 4000 --num-envs 1000 --gradient-steps 50 \
+    --learning-starts 1000 --batch-size 16 --hidden 16,16 --eval-every 100000 --eval-episodes 1 \
+    --checkpoint-every 1000 --update-threads 1 --run-dir "$tmp/long" > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do [ -f "$tmp/long/checkpoint.pt" ] && break; sleep 0.05; done
+sleep 0.5; kill -TERM $pid; sent=$(date +%s%N)
+wait $pid; rc=$?
+took=$(awk -v a="$sent" -v b="$(date +%s%N)" 'BEGIN { printf "%.1f", (b - a) / 1e9 }')
+if [ $rc -eq 130 ] && awk -v t="$took" 'BEGIN { exit !(t < 6) }' &&
+    grep -q "signal 15 waited 2 s: stopped at once, mid-way through step 2000, without a checkpoint; continue from the last one" "$tmp/long/train.log"; then
+    pass "SIGTERM in a long update: stopped $took s later, the checkpoint at 1000 kept"
+else
+    fail "SIGTERM in a long update: rc=$rc after $took s; $(tail -2 "$tmp/long/train.log")"
+fi
 # The resume line (and the progress lines after it) show the last kept evaluation, not 0.0.
 want=$(sed -n "${rows}p" "$tmp/term/results.csv" | awk -F, '{ printf "%.1f", $2 }')
 grep -q "resumed from .* (last eval $want)" "$tmp/term/train.log" \

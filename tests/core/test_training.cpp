@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 
@@ -17,6 +18,7 @@
 #include "acerac/core/training/episode_tracker.h"
 #include "acerac/core/training/evaluation.h"
 #include "acerac/core/training/run_writers.h"
+#include "acerac/core/training/stop_signals.h"
 #include "acerac/core/vec_env.h"
 #include "tests/support/temp_dir.h"
 #include "toy_envs.h"
@@ -445,4 +447,27 @@ TEST_CASE("checkpoint: the older layout (3 smoothness sums, no ended episodes) s
     CHECK(s.msd == 0.25);
     CHECK(s.hf_power_share == 0.125);
     CHECK(std::isnan(s.mean_freq_hz));  // unknown for the episodes before the checkpoint
+}
+
+TEST_CASE("stop signals: the first waits for the step, a second cuts long work short",
+          "[training][signals]") {
+    {
+        acerac::StopSignals stop;
+        acerac::check_stop_now();  // no signal: nothing happens
+        std::raise(SIGTERM);
+        CHECK(stop.received() == SIGTERM);
+        acerac::check_stop_now();  // within the grace: the step may finish
+        std::raise(SIGINT);
+        try {
+            acerac::check_stop_now();
+            FAIL("a second signal did not stop the work");
+        } catch (const acerac::StopNow& e) {
+            CHECK(e.signal() == SIGINT);
+            CHECK(std::string(e.what()) == "a second signal 2");
+        }
+    }
+    // A new StopSignals starts clean: the earlier signals are forgotten.
+    acerac::StopSignals again;
+    CHECK(again.received() == 0);
+    acerac::check_stop_now();
 }

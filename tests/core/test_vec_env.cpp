@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include "acerac/core/env_registry.h"
+#include "acerac/core/tensor_archive.h"
 #include "acerac/core/vec_env.h"
 #include "envs/classic/pendulum.h"
 #include "toy_envs.h"
@@ -97,4 +98,50 @@ TEST_CASE("Serial and threaded VecEnv give identical results", "[vec_env][contra
             REQUIRE(torch::equal(serial->obs(), threaded->obs()));
         }
     }
+}
+
+TEST_CASE("VecEnv state: the packed records and older checkpoints' per-env records load alike",
+          "[vec_env][checkpoint]") {
+    torch::manual_seed(3);
+    const auto actions = torch::rand({8, 3, 1}) * 2 - 1;
+    auto original = acerac::make_vec_env("Pendulum", {}, 3, 1);
+    original->reset(11);
+    for (int t = 0; t < 4; ++t) original->step(actions[t]);
+    acerac::TensorArchive packed;
+    original->save(packed);
+
+    // The layout before the packed records: one byte tensor per env, "env<i>".
+    acerac::TensorArchive older;
+    torch::Tensor t, states, sizes;
+    for (const char* key :
+         {"num_envs", "obs", "episode_start", "running_return", "running_length"}) {
+        packed.read(key, t);
+        older.write(key, t);
+    }
+    packed.read("env_states", states);
+    packed.read("env_state_sizes", sizes);
+    REQUIRE(sizes.size(0) == 3);
+    int64_t offset = 0;
+    for (int i = 0; i < 3; ++i) {
+        const int64_t size = sizes[i].item<int64_t>();
+        older.write("env" + std::to_string(i), states.narrow(0, offset, size).clone());
+        offset += size;
+    }
+    REQUIRE(offset == states.numel());
+
+    auto from_packed = acerac::make_vec_env("Pendulum", {}, 3, 1);
+    auto from_older = acerac::make_vec_env("Pendulum", {}, 3, 1);
+    from_packed->load(acerac::TensorArchive::from_bytes(packed.to_bytes(), "packed"));
+    from_older->load(older);
+    for (int t = 4; t < 8; ++t) {
+        const auto& want = original->step(actions[t]);
+        CHECK(torch::equal(from_packed->step(actions[t]).obs, want.obs));
+        CHECK(torch::equal(from_older->step(actions[t]).obs, want.obs));
+    }
+
+    // Sizes that do not tile the bytes are refused.
+    acerac::TensorArchive bad = older;
+    bad.write("env_states", states);
+    bad.write("env_state_sizes", sizes + 1);
+    CHECK_THROWS_WITH(from_packed->load(bad), Catch::Contains("do not tile env_states"));
 }

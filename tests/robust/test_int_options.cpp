@@ -123,11 +123,26 @@ TEST_CASE("integer options: every flag of every command refuses impossible value
 
     const std::set<std::string> common = int_flags("train", "random");
     for (const std::string& algo : acerac::agent_registry().names()) {
+        const bool takes_pink =
+            run_cli({"train", "--algo", algo, "--env", "Pendulum", "--noise", "pink", "--dry-run"},
+                    scratch)
+                .exit_code == 0;
         for (const std::string& flag : int_flags("train", algo)) {
             if (algo != "random" && common.count(flag)) continue;  // tried once, with random
-            for (const std::string& v : kValues)
+            for (const std::string& v : kValues) {
                 check({"train", "--algo", algo, "--env", "Pendulum", flag, v, "--dry-run"}, flag,
                       v);
+                // Flags that matter only with another: the colored noise's chunk, the per-env
+                // product of an update's gradient steps.
+                if (flag == "--noise-chunk" && takes_pink)
+                    check({"train", "--algo", algo, "--env", "Pendulum", "--noise", "pink", flag, v,
+                           "--dry-run"},
+                          flag, v);
+                if (flag == "--gradient-steps")
+                    check({"train", "--algo", algo, "--env", "Pendulum", "--num-envs", "4", flag, v,
+                           "--dry-run"},
+                          flag, v);
+            }
         }
     }
 

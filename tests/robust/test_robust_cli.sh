@@ -145,6 +145,43 @@ expect_error "--config DIR" "cannot read config file '$tmp/confdir': not a regul
     train --config "$tmp/confdir" --run-dir "$tmp/confrun"
 [ -e "$tmp/confrun" ] && fail "--config DIR created a run folder"
 
+# An empty config file says so, instead of only that --algo is missing.
+: > "$tmp/empty.ini"
+expect_error "--config an empty file" "neither the command line nor $tmp/empty.ini gives it (the file is empty)" \
+    train --config "$tmp/empty.ini"
+mkdir -p "$tmp/emptyrun" && : > "$tmp/emptyrun/config.ini"
+expect_error "--resume a folder with an empty config.ini" \
+    "--resume: $tmp/emptyrun/config.ini names no algo (the file is empty)" train --resume "$tmp/emptyrun"
+
+# Temporary files that a kill -9 during an atomic write leaves (NAME.tmp<pid>, checkpoint.pt.tmp)
+# are removed when the next process takes the folder's lock; other files stay.
+"$bin" train --algo random --env Pendulum --steps 400 --eval-every 200 --checkpoint-every 200 \
+    --run-dir "$tmp/stale" > /dev/null 2>&1 && rm "$tmp/stale/DONE"
+touch "$tmp/stale/progress.csv.tmp4242" "$tmp/stale/checkpoint.pt.tmp" "$tmp/stale/notes.tmpx"
+"$bin" train --resume "$tmp/stale" > /dev/null 2>&1
+if [ ! -e "$tmp/stale/progress.csv.tmp4242" ] && [ ! -e "$tmp/stale/checkpoint.pt.tmp" ] &&
+    [ -e "$tmp/stale/notes.tmpx" ]; then
+    pass "stale temporary files removed on resume, other files kept"
+else
+    fail "stale temporary files: $(ls "$tmp/stale")"
+fi
+
+# A resume onto a read-only filesystem is a failed write (exit 1), not bad input (2). Needs root
+# for the mount (CI runs as root).
+mkdir -p "$tmp/ro"
+if mount -t tmpfs -o size=20m none "$tmp/ro" 2> /dev/null; then
+    "$bin" train --algo random --env Pendulum --steps 400 --eval-every 200 --checkpoint-every 200 \
+        --run-dir "$tmp/ro/run" > /dev/null 2>&1 && rm "$tmp/ro/run/DONE"
+    mount -o remount,ro "$tmp/ro"
+    "$bin" train --resume "$tmp/ro/run" > /dev/null 2> "$tmp/err"; rc=$?
+    umount "$tmp/ro"
+    [ $rc -eq 1 ] && grep -q "Read-only file system" "$tmp/err" && [ "$(grep -c . "$tmp/err")" -eq 1 ] \
+        && pass "resume on a read-only filesystem: exit 1, $(cat "$tmp/err")" \
+        || fail "resume on a read-only filesystem: exit $rc, $(cat "$tmp/err")"
+else
+    echo "note: not root, the read-only resume is not tried"
+fi
+
 # --- absurd sizes: refused before anything is built or written
 if "$bin" envs | grep -q '^Hopper'; then
     expect_error "--num-envs 100000 on Hopper" "needs about" \

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "acerac/core/memory_budget.h"
+
 namespace acerac {
 
 namespace {
@@ -74,6 +76,12 @@ ColoredNoise::ColoredNoise(int num_envs, int64_t dim, double beta, int64_t chunk
       beta_(beta),
       chunk_(chunk) {
     check_chunk(chunk, beta);
+    // The spectrum, each env's chunk (float32) and a redraw's FFT intermediates (~32 B a value).
+    const double values = static_cast<double>(chunk) * num_envs * static_cast<double>(dim);
+    require_memory(8.0 * static_cast<double>(chunk) + 36.0 * values,
+                   "--noise-chunk " + std::to_string(chunk) + ": the colored noise's chunks",
+                   std::to_string(chunk) + " steps x " + std::to_string(num_envs) + " envs x " +
+                       std::to_string(dim) + " dims x 36 B");
     // A_k = c·w_k with c chosen so that Var(x_t) = (2c²/n²) Σ_k w_k² = σ².
     const auto w2 = colored_spectrum(chunk, beta);
     const double c = sigma * static_cast<double>(chunk) / std::sqrt(2.0 * w2.sum().item<double>());

@@ -15,6 +15,7 @@
 #include "acerac/core/checkpoint_file.h"
 #include "acerac/core/run_failure.h"
 #include "acerac/core/run_files.h"
+#include "acerac/core/training/stop_signals.h"
 
 namespace acerac {
 
@@ -197,7 +198,10 @@ void Checkpoint::save(const CheckpointParts& p) const {
                          e.what() + "; the run stops, the previous checkpoint is kept");
     }
     AtomicFile file(path_, path_ + ".tmp");
-    ar.save_to([&](const void* data, size_t size) { file.write(data, size); });
+    ar.save_to([&](const void* data, size_t size) {
+        check_stop_now();  // a stop that cannot wait leaves the last checkpoint as it is
+        file.write(data, size);
+    });
     keep_previous(path_);
     file.commit();
 }
