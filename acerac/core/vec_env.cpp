@@ -125,7 +125,7 @@ void VecEnv::save(TensorArchive& archive) const {
     archive.write("running_length", torch::tensor(std::vector<int64_t>(running_length_.begin(),
                                                                        running_length_.end())));
     // Every env's state bytes back to back, with their sizes: two records however many envs, so
-    // saving is linear in their number (docs/checkpoints.md#whats-inside).
+    // saving is linear in their number (docs/checkpoints.md#format).
     std::string states;
     std::vector<int64_t> sizes(envs_.size());
     for (int i = 0; i < num_envs(); ++i) {
