@@ -68,6 +68,12 @@ add_test(NAME compare_noise COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_com
 # docs/checkpoints.md's Python reader, run on a real checkpoint.
 add_test(NAME checkpoint_numpy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_checkpoint_numpy.py
          $<TARGET_FILE:acerac>)
+# Behaviour identity across refactorings: 14 short runs' results and checkpoint records against
+# committed CRCs, written by the release build (other optimisation levels round differently).
+if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT ACERAC_SANITIZE)
+    add_test(NAME behaviour_identity COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/identity/identity_digest.py
+             $<TARGET_FILE:acerac>)
+endif()
 # The recorded runs the README quotes: complete, repeatable configs, the table equal to the data.
 add_test(NAME recorded_results COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_recorded_results.py
          $<TARGET_FILE:acerac>)
