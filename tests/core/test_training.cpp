@@ -14,6 +14,7 @@
 #include "acerac/core/env_registry.h"
 #include "acerac/core/run_files.h"
 #include "acerac/core/strings.h"
+#include "acerac/core/tensor_archive.h"
 #include "acerac/core/training/checkpoint.h"
 #include "acerac/core/training/episode_tracker.h"
 #include "acerac/core/training/evaluation.h"
@@ -470,4 +471,33 @@ TEST_CASE("stop signals: the first waits for the step, a second cuts long work s
     acerac::StopSignals again;
     CHECK(again.received() == 0);
     acerac::check_stop_now();
+}
+
+TEST_CASE("stop signals: a save cut short leaves the last checkpoint as it was",
+          "[training][signals][checkpoint]") {
+    TempDir dir("ckpt_stop");
+    const std::string path = Checkpoint::path_in(dir.path.string());
+    auto env = acerac::make_vec_env("Pendulum", {}, 3, 1);
+    env->reset(0);
+    ConstantAgent agent(1, 0.5f);
+    CheckpointParts parts;
+    parts.agent = &agent;
+    parts.train_env = env.get();
+    Checkpoint(path, "const", "Pendulum").save(parts);
+    const std::string before = read_file(path);
+    env->step(torch::zeros({3, 1}));
+
+    acerac::StopSignals stop;
+    std::raise(SIGTERM);
+    stop.answering();  // the loop answers the first signal by saving ...
+    Checkpoint(path, "const", "Pendulum").save(parts);
+    const std::string answered = read_file(path);
+    CHECK(answered != before);
+    std::raise(SIGTERM);  // ... and a second one cuts that save short
+    env->step(torch::zeros({3, 1}));
+    CHECK_THROWS_AS(Checkpoint(path, "const", "Pendulum").save(parts), acerac::StopNow);
+    CHECK(read_file(path) == answered);
+    CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+    acerac::TensorArchive archive;
+    CHECK_THROWS_AS(env->save(archive), acerac::StopNow);  // the envs' states alike
 }
