@@ -16,7 +16,11 @@ void AgentRegistry::add(AgentEntry entry) {
 const AgentEntry& AgentRegistry::get(const std::string& name) const {
     for (const auto& e : entries_)
         if (e.name == name) return e;
-    throw UnknownName("unknown algorithm '" + name + "' (choices: " + join(names(), ", ") +
+    // "SAC" is sac: letter case is ignored when that leaves one name.
+    const std::string same = case_insensitive_match(name, names());
+    if (!same.empty()) return get(same);
+    throw UnknownName("unknown algorithm '" + name + "'" + did_you_mean(name, names()) +
+                      " (choices: " + join(names(), ", ") +
                       "; an out-of-tree one loads with --plugin PATH)");
 }
 

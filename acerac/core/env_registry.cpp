@@ -16,11 +16,15 @@ void EnvRegistry::add(EnvEntry entry) {
 
 const EnvEntry& EnvRegistry::get(const std::string& name_or_alias) const {
     auto it = index_.find(name_or_alias);
-    if (it == index_.end()) {
-        throw UnknownName("unknown env '" + name_or_alias + "' (choices: " + join(names(), ", ") +
-                          "; an out-of-tree one loads with --plugin PATH)");
-    }
-    return entries_[it->second];
+    if (it != index_.end()) return entries_[it->second];
+    std::vector<std::string> keys;
+    for (const auto& [key, index] : index_) keys.push_back(key);
+    // "hopper" is Hopper: letter case is ignored when that leaves one name.
+    const std::string same = case_insensitive_match(name_or_alias, keys);
+    if (!same.empty()) return entries_[index_.at(same)];
+    throw UnknownName("unknown env '" + name_or_alias + "'" + did_you_mean(name_or_alias, keys) +
+                      " (choices: " + join(names(), ", ") +
+                      "; an out-of-tree one loads with --plugin PATH)");
 }
 
 bool EnvRegistry::contains(const std::string& name_or_alias) const {

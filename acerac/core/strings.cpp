@@ -1,5 +1,7 @@
 #include "acerac/core/strings.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -69,6 +71,57 @@ long long parse_int(const std::string& text, const std::string& what) {
         throw std::invalid_argument(what + ": '" + text + "' is not an integer");
     }
     return v;
+}
+
+namespace {
+
+std::string lower(std::string s) {
+    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+}
+
+// Levenshtein distance, two rows.
+size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+        cur[0] = i;
+        for (size_t j = 1; j <= b.size(); ++j) {
+            cur[j] = std::min(
+                {prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        }
+        std::swap(prev, cur);
+    }
+    return prev[b.size()];
+}
+
+}  // namespace
+
+std::string case_insensitive_match(const std::string& given,
+                                   const std::vector<std::string>& choices) {
+    std::string found;
+    for (const auto& c : choices) {
+        if (lower(c) != lower(given)) continue;
+        if (!found.empty()) return "";
+        found = c;
+    }
+    return found;
+}
+
+std::string closest_choice(const std::string& given, const std::vector<std::string>& choices) {
+    std::string best;
+    size_t best_distance = 0;
+    for (const auto& c : choices) {
+        const size_t d = edit_distance(lower(given), lower(c));
+        if (best.empty() || d < best_distance) best = c, best_distance = d;
+    }
+    const bool close = best_distance <= 2 && 2 * best_distance < std::max<size_t>(given.size(), 2);
+    return close ? best : "";
+}
+
+std::string did_you_mean(const std::string& given, const std::vector<std::string>& choices) {
+    const std::string c = closest_choice(given, choices);
+    return c.empty() ? "" : " (did you mean " + c + "?)";
 }
 
 std::string format_double(double value) {

@@ -17,4 +17,13 @@ long long parse_int(const std::string& text, const std::string& what);
 // Shortest text that reads back as the same double.
 std::string format_double(double value);
 
+// The one choice equal to `given` but for letter case, or "" when none or several are.
+std::string case_insensitive_match(const std::string& given,
+                                   const std::vector<std::string>& choices);
+// The choice closest to `given` (edit distance, ignoring case) when it is close enough to be a
+// typo — at most 2 edits and under half the name — else "".
+std::string closest_choice(const std::string& given, const std::vector<std::string>& choices);
+// " (did you mean X?)" for closest_choice, or "".
+std::string did_you_mean(const std::string& given, const std::vector<std::string>& choices);
+
 }  // namespace acerac

@@ -143,7 +143,7 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     if (args.algo.empty()) throw std::invalid_argument(missing(args, "algo"));
     if (args.env.empty()) throw std::invalid_argument(missing(args, "env"));
     const EnvEntry& env_entry = env_registry().get(args.env);  // throws for unknown names
-    if (!args.factory) agent_registry().get(args.algo);        // throws: unknown algorithm
+    args.algo = agent_registry().get(args.algo).name;          // throws: unknown algorithm
     checked_time_scale(args.options.time_scale());  // before anything is multiplied by it
     if (args.options.time_scale() > 1 && args.options.rescale_for_time_scale()) {
         TimeScaleRescaler rescale(args.options.time_scale(), explicit_flags);

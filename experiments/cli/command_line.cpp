@@ -5,11 +5,14 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <set>
 #include <stdexcept>
 
 #include "acerac/core/agent.h"
 #include "acerac/core/config_file.h"
+#include "acerac/core/env_registry.h"
 #include "acerac/core/run_failure.h"
+#include "acerac/core/strings.h"
 #include "acerac/core/trainer.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
@@ -37,7 +40,67 @@ std::pair<std::string, std::string> algo_and_env(int argc, char** argv) {
         const std::string flag = scan_flag(argc, argv, "--" + name);
         return flag.empty() ? file.value(name) : flag;
     };
-    return {value("algo"), value("env")};
+    // Names as registered ("SAC" is sac), so that the algorithm's options and per-env defaults
+    // are found; an unknown name is reported later, with its choices.
+    std::string algo = value("algo"), env = value("env");
+    try {
+        if (!algo.empty()) algo = agent_registry().get(algo).name;
+        if (!env.empty()) env = env_registry().get(env).name;
+    } catch (const UnknownName&) {
+    }
+    return {algo, env};
+}
+
+// The long names ("window-length") of a subcommand's options.
+std::set<std::string> long_names(const CLI::App& command) {
+    std::set<std::string> names{"help", "help-all"};
+    for (const CLI::Option* opt : command.get_options())
+        for (const std::string& name : opt->get_lnames()) names.insert(name);
+    return names;
+}
+
+// A better message than CLI11's "The following arguments were not expected: 8 --window-length"
+// for the first flag the subcommand does not know: whose option it is, or the flag it is close
+// to; "" when there is nothing to add.
+std::string explain_unknown_flag(const CLI::App& app, int argc, char** argv,
+                                 const std::string& algo, const std::string& env) {
+    const CLI::App* command = nullptr;
+    std::string command_name;
+    for (int i = 1; i < argc && !command; ++i) {
+        for (const CLI::App* sub : app.get_subcommands({}))
+            if (sub->get_name() == argv[i]) command = sub, command_name = argv[i];
+    }
+    if (!command) return "";
+    const std::set<std::string> known = long_names(*command);
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg.rfind("--", 0) != 0 || arg.size() == 2) continue;
+        const std::string name = arg.substr(
+            2, arg.find('=') == std::string::npos ? std::string::npos : arg.find('=') - 2);
+        if (known.count(name)) continue;
+        if (command_name == "train") {
+            std::vector<std::string> owners;
+            for (const std::string& other : agent_registry().names()) {
+                if (other == algo) continue;
+                CLI::App probe;
+                add_train_command(probe, other, env, "");
+                if (long_names(*probe.get_subcommand("train")).count(name)) owners.push_back(other);
+            }
+            if (!owners.empty()) {
+                const std::string whose = "--" + name + " is an option of " + join(owners, ", ");
+                if (algo.empty()) return whose + " (name the algorithm with --algo)";
+                return whose + ", not of " + algo + " (acerac train --algo " + algo +
+                       " --help lists " + algo + "'s)";
+            }
+        }
+        std::vector<std::string> flags(known.begin(), known.end());
+        const std::string close = closest_choice(name, flags);
+        return "unknown option --" + name +
+               (close.empty() ? "" : " (did you mean --" + close + "?)") + "; acerac " +
+               command_name + (command_name == "train" && !algo.empty() ? " --algo " + algo : "") +
+               " --help lists the options";
+    }
+    return "";
 }
 
 }  // namespace
@@ -66,7 +129,14 @@ int run_command_line(int argc, char** argv) {
         std::vector<std::string> args =
             rename_flags(std::vector<std::string>(argv + 1, argv + argc), renames);
         std::reverse(args.begin(), args.end());  // CLI11 takes them last-first
-        app.parse(args);
+        try {
+            app.parse(args);
+        } catch (const CLI::ExtrasError& e) {
+            const auto [algo, env] = algo_and_env(argc, argv);
+            const std::string better = explain_unknown_flag(app, argc, argv, algo, env);
+            if (better.empty()) throw;
+            throw std::invalid_argument(better);
+        }
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);
     } catch (const CLI::CallForAllHelp& e) {

@@ -3,6 +3,7 @@
 # corpus/ holds inputs that once broke a reader.
 acerac_add_test(test_robust
     SOURCES test_robust.cpp test_fuzz.cpp test_non_finite.cpp test_int_options.cpp
+        test_cli_errors.cpp
     LIBS acerac_cli_commands acerac::components)
 target_compile_definitions(test_robust PRIVATE
     ACERAC_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/corpus")

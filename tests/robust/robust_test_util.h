@@ -2,10 +2,12 @@
 // (docs/checkpoints.md#format), with helpers that change it past its checksum.
 #pragma once
 
+#include <fcntl.h>
 #include <torch/torch.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "acerac/core/agent.h"
 #include "acerac/core/config_file.h"
@@ -142,6 +145,37 @@ inline std::string replaced(std::string text, const std::string& from, const std
     const size_t at = text.find(from);
     if (at == std::string::npos) throw std::runtime_error("no '" + from + "' in the text");
     return text.replace(at, from.size(), to);
+}
+
+struct Outcome {
+    int exit_code = 0;
+    std::vector<std::string> errors;  // stderr lines other than warnings
+};
+
+// Runs `acerac ARGS...` in this process with stderr caught in a file and stdout discarded.
+inline Outcome run_cli(const std::vector<std::string>& args, const std::string& scratch) {
+    std::vector<std::string> storage{"acerac"};
+    storage.insert(storage.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : storage) argv.push_back(a.data());
+    std::fflush(stdout);
+    std::fflush(stderr);
+    const int saved_out = dup(1), saved_err = dup(2);
+    const int err = open(scratch.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int null = open("/dev/null", O_WRONLY);
+    dup2(err, 2);
+    dup2(null, 1);
+    Outcome o;
+    o.exit_code = acerac::cli::run_command_line(static_cast<int>(argv.size()), argv.data());
+    std::fflush(stdout);
+    std::fflush(stderr);
+    dup2(saved_out, 1);
+    dup2(saved_err, 2);
+    for (int fd : {saved_out, saved_err, err, null}) close(fd);
+    std::ifstream in(scratch);
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("warning: ", 0) != 0) o.errors.push_back(line);
+    return o;
 }
 
 }  // namespace robust_test

@@ -23,37 +23,6 @@
 
 namespace {
 
-struct Outcome {
-    int exit_code = 0;
-    std::vector<std::string> errors;  // stderr lines other than warnings
-};
-
-// Runs `acerac ARGS...` in this process with stderr caught in a file and stdout discarded.
-Outcome run_cli(const std::vector<std::string>& args, const std::string& scratch) {
-    std::vector<std::string> storage{"acerac"};
-    storage.insert(storage.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : storage) argv.push_back(a.data());
-    std::fflush(stdout);
-    std::fflush(stderr);
-    const int saved_out = dup(1), saved_err = dup(2);
-    const int err = open(scratch.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int null = open("/dev/null", O_WRONLY);
-    dup2(err, 2);
-    dup2(null, 1);
-    Outcome o;
-    o.exit_code = acerac::cli::run_command_line(static_cast<int>(argv.size()), argv.data());
-    std::fflush(stdout);
-    std::fflush(stderr);
-    dup2(saved_out, 1);
-    dup2(saved_err, 2);
-    for (int fd : {saved_out, saved_err, err, null}) close(fd);
-    std::ifstream in(scratch);
-    for (std::string line; std::getline(in, line);)
-        if (line.rfind("warning: ", 0) != 0) o.errors.push_back(line);
-    return o;
-}
-
 // The INT-typed flags of a subcommand as `acerac` builds it for this algorithm.
 std::set<std::string> int_flags(const std::string& command, const std::string& algo) {
     CLI::App app;
@@ -83,7 +52,8 @@ const std::vector<std::string> kValues = {"12345678901234567890123",
                                           "1e3"};
 
 // Judges one command line; returns what was wrong ("" when nothing).
-std::string judge(const Outcome& o, const std::string& flag, const std::string& value) {
+std::string judge(const robust_test::Outcome& o, const std::string& flag,
+                  const std::string& value) {
     std::string why;
     if (o.exit_code != 0 && o.exit_code != 2) why += " exit " + std::to_string(o.exit_code);
     if (o.errors.size() > 1) why += " " + std::to_string(o.errors.size()) + " stderr lines";
@@ -113,7 +83,7 @@ TEST_CASE("integer options: every flag of every command refuses impossible value
     auto check = [&](std::vector<std::string> args, const std::string& flag,
                      const std::string& value) {
         ++tried;
-        const std::string why = judge(run_cli(args, scratch), flag, value);
+        const std::string why = judge(robust_test::run_cli(args, scratch), flag, value);
         if (!why.empty()) {
             std::string line;
             for (const auto& a : args) line += a + " ";
@@ -123,10 +93,10 @@ TEST_CASE("integer options: every flag of every command refuses impossible value
 
     const std::set<std::string> common = int_flags("train", "random");
     for (const std::string& algo : acerac::agent_registry().names()) {
-        const bool takes_pink =
-            run_cli({"train", "--algo", algo, "--env", "Pendulum", "--noise", "pink", "--dry-run"},
-                    scratch)
-                .exit_code == 0;
+        const bool takes_pink = robust_test::run_cli({"train", "--algo", algo, "--env", "Pendulum",
+                                                      "--noise", "pink", "--dry-run"},
+                                                     scratch)
+                                    .exit_code == 0;
         for (const std::string& flag : int_flags("train", algo)) {
             if (algo != "random" && common.count(flag)) continue;  // tried once, with random
             for (const std::string& v : kValues) {
@@ -147,9 +117,10 @@ TEST_CASE("integer options: every flag of every command refuses impossible value
     }
 
     // A run to evaluate and actions to replay, so only the flag under test can be wrong.
-    REQUIRE(run_cli({"train", "--algo", "random", "--env", "Pendulum", "--steps", "400",
-                     "--eval-every", "200", "--eval-episodes", "1", "--run-dir", dir.path + "/run"},
-                    scratch)
+    REQUIRE(robust_test::run_cli(
+                {"train", "--algo", "random", "--env", "Pendulum", "--steps", "400", "--eval-every",
+                 "200", "--eval-episodes", "1", "--run-dir", dir.path + "/run"},
+                scratch)
                 .exit_code == 0);
     robust_test::write(dir.path + "/actions.csv", "a_0\n0.5\n-0.5\n");
     const std::vector<std::pair<std::string, std::vector<std::string>>> commands = {

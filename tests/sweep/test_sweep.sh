@@ -56,6 +56,13 @@ grep -q "run already complete\|resumed\|eval @ 400" "$tmp/local/logs/Pendulum_ra
     && [ ! -e "$tmp/stray" ] && pass "train option before -- named: $(cat "$tmp/err")" \
     || fail "train option before --: $(cat "$tmp/err")"
 
+# An option of another algorithm: acerac's own message comes through, nothing started.
+"$root/scripts/sweep" --algos sac --envs Pendulum --seeds 0 --out "$tmp/other" --bin "$bin" \
+    -- --window-length 8 > /dev/null 2> "$tmp/err"
+[ $? -ne 0 ] && grep -qF "error: --window-length is an option of acerac, not of sac (acerac train --algo sac --help lists sac's)" "$tmp/err" \
+    && [ ! -e "$tmp/other/Pendulum" ] && pass "another algorithm's option named: $(cat "$tmp/err")" \
+    || fail "another algorithm's option: $(cat "$tmp/err")"
+
 touch "$tmp/a_file"
 "$root/scripts/sweep" --algos random --envs Pendulum --seeds 0 --out "$tmp/a_file" --bin "$bin" \
     -- --steps 400 > /dev/null 2> "$tmp/err"
