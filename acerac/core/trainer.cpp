@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "acerac/core/learning_agent.h"
 #include "acerac/core/strings.h"
 #include "acerac/core/time_scale.h"
 #include "acerac/core/training/episode_tracker.h"
@@ -128,14 +129,17 @@ class TrainingRun {
             agent.observe(batch);
             episodes_.observe(batch);
             if (agent.ready_to_update()) {
+                updated_ = true;
                 Metrics metrics = agent.update();
                 require_finite_metrics(metrics, c.step, checkpointed_);
                 progress_.add_metrics(metrics);
             }
             if (c.step >= c.next_log) {
                 c.next_log += o_.log_every();
-                const double steps_per_s = line.update(c.step, out_.last_eval.return_mean);
-                progress_.write(c.step, steps_per_s, episodes_.take_ended(), elapsed_s());
+                const std::vector<EndedEpisode> ended = episodes_.take_ended();
+                line.add_episodes(ended);
+                const double steps_per_s = line.update(c.step, progress_status());
+                progress_.write(c.step, steps_per_s, ended, elapsed_s());
             }
             if (c.step >= c.next_eval) {
                 c.next_eval += o_.eval_every();
@@ -162,6 +166,15 @@ class TrainingRun {
         // shorter than --checkpoint-every.
         if (!out_.interrupted && o_.checkpoint_every() > 0 && saved_at != c.step) save_checkpoint();
         line.clear();
+    }
+
+    ProgressStatus progress_status() const {
+        ProgressStatus status;
+        status.last_eval_step = last_eval_step_;
+        status.last_eval_return = out_.last_eval.return_mean;
+        // A learning agent's warm-up (before --learning-starts, a first rollout) is fast.
+        status.warming_up = dynamic_cast<const LearningAgent*>(s_.agent.get()) && !updated_;
+        return status;
     }
 
     std::unique_ptr<VecEnv> make_env(int64_t n) const {
@@ -196,6 +209,7 @@ class TrainingRun {
             out_.last_eval.return_mean = last.return_mean;
             out_.last_eval.return_std = last.return_std;
             out_.last_eval.length_mean = last.length_mean;
+            last_eval_step_ = last.step;
         }
         // A checkpoint from before loop/wall_time_s: the last kept evaluation's time is a lower
         // bound.
@@ -219,6 +233,7 @@ class TrainingRun {
         s_.logger->info("eval @ {} steps: return {:.2f} ± {:.2f}, length {:.1f}", c.step,
                         e.return_mean, e.return_std, e.length_mean);
         out_.last_eval = e;
+        last_eval_step_ = c.step;
         if (s_.after_evaluation) s_.after_evaluation(*s_.agent, c.step, seed);
     }
 
@@ -245,6 +260,8 @@ class TrainingRun {
     ProgressWriter progress_;
     Checkpoint checkpoint_;
     bool checkpointed_ = false;  // a checkpoint of this run exists (written or resumed from)
+    bool updated_ = false;       // the agent has updated in this process
+    int64_t last_eval_step_ = 0;
     CheckpointParts parts_;
     TrainResult out_;
 };

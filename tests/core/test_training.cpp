@@ -1,10 +1,13 @@
 // The training loop's parts (acerac/core/training/): evaluation against a hand computation, the
 // episode tracker, the run-folder writers, and the checkpoint (round trip into fresh parts,
 // corrupt and mismatched files, an older layout).
+#include <spdlog/sinks/null_sink.h>
+#include <spdlog/spdlog.h>
 #include <torch/torch.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -18,6 +21,7 @@
 #include "acerac/core/training/checkpoint.h"
 #include "acerac/core/training/episode_tracker.h"
 #include "acerac/core/training/evaluation.h"
+#include "acerac/core/training/progress_line.h"
 #include "acerac/core/training/run_writers.h"
 #include "acerac/core/training/stop_signals.h"
 #include "acerac/core/vec_env.h"
@@ -500,4 +504,35 @@ TEST_CASE("stop signals: a save cut short leaves the last checkpoint as it was",
     CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
     acerac::TensorArchive archive;
     CHECK_THROWS_AS(env->save(archive), acerac::StopNow);  // the envs' states alike
+}
+
+TEST_CASE("progress line: recent training return, last evaluation, an ETA without the warm-up",
+          "[training][progress]") {
+    auto logger =
+        std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::null_sink_mt>());
+    acerac::ProgressLine line(logger, 100'000, 0);
+    using clock = std::chrono::steady_clock;
+    const clock::time_point t0 = clock::now();
+    auto at = [&](double s) {
+        return t0 + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(s));
+    };
+    acerac::ProgressStatus warm{0, -1234.5, true};
+    // The warm-up runs at 100,000 steps/s: no ETA from that.
+    line.update(1000, warm, at(0.01));
+    line.update(2000, warm, at(0.02));
+    CHECK(std::isnan(line.eta_seconds(2000)));
+    CHECK_THAT(line.text(2000, warm), Catch::Contains("warm-up") && Catch::Contains("ETA ?"));
+    // Learning at 1000 steps/s; the interval in which the warm-up ended does not count.
+    acerac::ProgressStatus learning{2000, -900.0, false};
+    line.update(3000, learning, at(0.5));
+    for (int k = 1; k <= 8; ++k) line.update(3000 + 1000 * k, learning, at(0.5 + k));
+    CHECK(line.eta_seconds(11'000) == Approx(89.0).epsilon(1e-9));  // 89,000 steps at 1000/s
+
+    std::vector<acerac::EndedEpisode> ended;
+    for (int r = 1; r <= 12; ++r) ended.push_back({static_cast<double>(r), 200, false});
+    line.add_episodes(ended);
+    // The last 10 episodes' mean (3..12), the last evaluation with its step.
+    CHECK(line.text(11'000, learning) ==
+          "11000/100000 steps  train return 7.5 (last 10)  eval -900.0 @ 2000  1000 steps/s  "
+          "ETA 1m29s");
 }

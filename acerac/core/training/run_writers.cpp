@@ -48,7 +48,7 @@ LastEvalRow ResultsWriter::resume_at(int64_t step) {
 LastEvalRow ResultsWriter::last_row() const {
     const std::vector<double> row = table_.last_row();  // results_columns() order
     if (row.size() < 5) return {};
-    return {true, row[1], row[2], row[3], row[4]};
+    return {true, row[1], row[2], row[3], row[4], static_cast<int64_t>(row[0])};
 }
 
 void ResultsWriter::write(int64_t step, const EvalResult& e, const SmoothnessStats& behaviour,

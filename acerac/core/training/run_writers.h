@@ -25,6 +25,7 @@ const std::vector<std::string>& results_columns();
 struct LastEvalRow {
     bool present = false;
     double return_mean = 0, return_std = 0, length_mean = 0, wall_time_s = 0;
+    int64_t step = 0;
 };
 
 class ResultsWriter {
