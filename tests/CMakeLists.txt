@@ -74,6 +74,8 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT ACERAC_SANITIZE)
     add_test(NAME behaviour_identity COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/identity/identity_digest.py
              $<TARGET_FILE:acerac>)
 endif()
+# The evidence tables (issue: the paper's comparison at 250k) against an independent reading.
+add_test(NAME evidence_tables COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_evidence_tables.py)
 # The recorded runs the README quotes: complete, repeatable configs, the table equal to the data.
 add_test(NAME recorded_results COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_recorded_results.py
          $<TARGET_FILE:acerac>)

@@ -1,0 +1,127 @@
+#!/usr/bin/python3
+"""The paper's comparison at 250k steps from the committed evidence runs: per env, a markdown table
+of every algorithm's return (ours: mean ± sd over the seeds that finished, and each seed's value)
+next to the published one at 0.25M steps (mean ± its spread), the ratio, and a mark when ours
+lies outside the published mean ± 2 spreads.
+
+Our value per seed is computed as the published number was: when the published row's protocol
+says "the mean of the evaluations in (budget - W, budget]" (RLlib's baselines), the mean of our
+evaluations in that window; otherwise the evaluation at the budget.
+
+  experiments/evidence_tables.py                 # print the tables
+  experiments/evidence_tables.py --budget 500000 # another budget (the 3M PPO runs)
+"""
+import argparse
+import csv
+import glob
+import math
+import os
+import re
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+EVIDENCE = os.path.join(ROOT, "experiments", "results", "evidence")
+REDUCED = os.path.join(ROOT, "experiments", "results", "reduced_scale")
+PUBLISHED = os.path.join(ROOT, "experiments", "published")
+ENVS = ["Ant", "HalfCheetah", "Hopper", "Walker2D"]
+# (row label, evidence set, algo, the committed seed-0 folder it may fall back on, published file,
+#  published algo, note when the published variant differs from ours)
+ROWS = [
+    ("ACERAC (value critic, the paper's)", "defaults", "acerac", "value", "acerac_release",
+     "acerac", "published: the later noise-value critic"),
+    ("ACERAC (noise-value critic)", "noise-value", "acerac", "noise-value", "acerac_release",
+     "acerac", ""),
+    ("ACER", "defaults", "acer", None, "acerac_release", "acer", ""),
+    ("SAC (rllib set)", "rllib", "sac", None, "rllib_baselines", "sac", ""),
+    ("PPO (rllib set)", "rllib", "ppo", None, "rllib_baselines", "ppo", ""),
+    ("TD3", "defaults", "td3", None, None, None, "no published 0.25M point"),
+]
+
+
+def evaluations(path):
+    with open(path) as f:
+        return [(float(r["time_step"]), float(r["eval_return_mean"])) for r in csv.DictReader(f)]
+
+
+def seed_runs(set_name, env, algo, reduced):
+    """{seed: results.csv path}: the evidence set's runs, and the reduced-scale seed 0."""
+    runs = {}
+    for path in glob.glob(os.path.join(EVIDENCE, set_name, env, algo, "seed*", "results.csv")):
+        runs[int(re.search(r"seed(\d+)", path).group(1))] = path
+    if reduced:
+        path = os.path.join(REDUCED, reduced, env, algo, "seed0", "results.csv")
+        if 0 not in runs and os.path.isfile(path):
+            runs[0] = path
+    return runs
+
+
+def published_row(file, algo, env, budget):
+    if file is None:
+        return None
+    with open(os.path.join(PUBLISHED, file + ".csv")) as f:
+        for r in csv.DictReader(f):
+            if (r["env"], r["algo"], r["time_scale"], float(r["budget_steps"])) == \
+                    (env, algo, "1", budget):
+                return r
+    return None
+
+
+def value_at(evals, budget, protocol):
+    """Our return at `budget` as the published protocol took it; None before the budget."""
+    if not evals or evals[-1][0] < budget:
+        return None
+    window = re.search(r"\(budget - (\d+), budget\]", protocol or "")
+    if window:
+        lo = budget - float(window.group(1))
+        inside = [v for s, v in evals if lo < s <= budget]
+        return sum(inside) / len(inside) if inside else None
+    at = [v for s, v in evals if s == budget]
+    return at[0] if at else None
+
+
+def mean_sd(values):
+    m = sum(values) / len(values)
+    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1)) if len(values) > 1 else 0
+    return m, sd
+
+
+def table(env, budget):
+    lines = [f"**{env}** at {budget / 1e6:g}M steps", "",
+             "| algorithm | ours (mean ± sd, seeds) | each seed | published | ratio | |",
+             "|---|---|---|---|---|---|"]
+    for label, set_name, algo, reduced, file, pub_algo, note in ROWS:
+        pub = published_row(file, pub_algo, env, budget)
+        protocol = pub["protocol"] if pub else ""
+        per_seed = {}
+        for seed, path in sorted(seed_runs(set_name, env, algo, reduced).items()):
+            v = value_at(evaluations(path), budget, protocol)
+            if v is not None:
+                per_seed[seed] = v
+        if not per_seed:
+            ours, seeds = "not run yet", ""
+        else:
+            m, sd = mean_sd(list(per_seed.values()))
+            ours = f"{m:.0f} ± {sd:.0f} ({len(per_seed)})"
+            seeds = ", ".join(f"{v:.0f}" for v in per_seed.values())
+        if pub:
+            pm, ps = float(pub["return_mean"]), float(pub["return_spread"])
+            published = f"{pm:.0f} ± {ps:.0f} ({pub['seeds']})"
+        else:
+            published = "—"
+        ratio, mark = "", note
+        if pub and per_seed:
+            ratio = f"{m / pm:.2f}" if pm > 0 else "n/a"
+            if abs(m - pm) > 2 * ps:
+                mark = "outside ± 2 sd" + (f"; {note}" if note else "")
+        lines.append(f"| {label} | {ours} | {seeds} | {published} | {ratio} | {mark} |")
+    return "\n".join(lines)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--budget", type=float, default=250000)
+    args = p.parse_args()
+    print("\n\n".join(table(env, args.budget) for env in ENVS))
+
+
+if __name__ == "__main__":
+    main()
