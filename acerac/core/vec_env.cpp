@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -89,7 +90,7 @@ const StepBatch& VecEnv::step(const torch::Tensor& actions) {
     const int od = s.obs_dim, ad = s.act_dim;
     const long nt = static_cast<long>(s.reward_terms.size());
 
-    pool_.parallel_for(static_cast<int>(n), [&](int i) {
+    auto step_env = [&](int i) {
         std::vector<double>& a = env_actions_[i];
         for (int j = 0; j < ad; ++j) a[j] = to_env_action(j, act[i * ad + j]);
         float* nobs = next_obs + static_cast<long>(i) * od;
@@ -113,7 +114,26 @@ const StepBatch& VecEnv::step(const torch::Tensor& actions) {
             std::copy(nobs, nobs + od, cur);
             start[i] = false;
         }
-    });
+    };
+    // Stepping envs one after another or on the threads gives the same results (each slot is
+    // its own env); only the time differs. The first step and every 256th run serially to
+    // measure an env step; the threads are used when the envs' serial time exceeds a hand-off.
+    const bool threads = pool_.num_threads() > 1 && measured_ && (steps_ % 256 != 0) &&
+                         step_ns_per_env_ * static_cast<double>(n) > kHandOffNs;
+    const auto t0 = std::chrono::steady_clock::now();
+    last_on_threads_ = threads;
+    if (threads) {
+        pool_.parallel_for(static_cast<int>(n), step_env);
+    } else {
+        for (int i = 0; i < static_cast<int>(n); ++i) step_env(i);
+        const double ns =
+            std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0)
+                .count() /
+            static_cast<double>(n);
+        step_ns_per_env_ = measured_ ? 0.5 * (step_ns_per_env_ + ns) : ns;
+        measured_ = true;
+    }
+    ++steps_;
     return batch_;
 }
 

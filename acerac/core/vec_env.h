@@ -46,6 +46,9 @@ class VecEnv {
     const EnvSpec& spec() const { return envs_.front()->spec(); }
     int num_envs() const { return static_cast<int>(envs_.size()); }
     int num_threads() const { return pool_.num_threads(); }
+    // Whether the last step ran on the threads (else serially: the envs were cheaper than a
+    // thread hand-off; results are the same either way).
+    bool last_step_on_threads() const { return last_on_threads_; }
 
     // Resets every env (env i with seed + i).
     void reset(uint64_t seed);
@@ -76,6 +79,14 @@ class VecEnv {
     std::vector<double> running_return_;
     std::vector<long> running_length_;
     std::vector<std::vector<double>> env_actions_;  // per-env scratch, no allocation per step
+    // Serial cost of one env step (ns), smoothed: a step whose envs all take less than a
+    // thread hand-off runs serially, so threads never make a cheap env slower.
+    static constexpr double kHandOffNs =
+        20'000;  // waking the workers and joining them, with margin
+    double step_ns_per_env_ = 0;
+    bool measured_ = false;
+    long steps_ = 0;
+    bool last_on_threads_ = false;
 };
 
 // Builds n envs from the registry (same options for all).

@@ -35,13 +35,15 @@ double single_env_rate(const std::string& name, int steps) {
     return steps / seconds(t0);
 }
 
-double vec_env_rate(const std::string& name, int num_envs, int threads, int steps_per_env) {
+double vec_env_rate(const std::string& name, int num_envs, int threads, int steps_per_env,
+                    bool* on_threads = nullptr) {
     auto env = acerac::make_vec_env(name, {}, num_envs, threads);
     env->reset(0);
     torch::manual_seed(0);
     auto actions = torch::rand({100, num_envs, env->spec().act_dim}) * 2 - 1;
     auto t0 = std::chrono::steady_clock::now();
     for (int t = 0; t < steps_per_env; ++t) env->step(actions[t % 100]);
+    if (on_threads) *on_threads = env->last_step_on_threads();
     return static_cast<double>(steps_per_env) * num_envs / seconds(t0);
 }
 
@@ -57,12 +59,15 @@ int main(int argc, char** argv) {
     std::printf("%-12s %14s %18s %18s %8s\n", "env", "single env/s",
                 ("VecEnv x" + std::to_string(num_envs) + " 1 thr/s").c_str(),
                 ("VecEnv x" + std::to_string(num_envs) + " 2 thr/s").c_str(), "speedup");
+    // (the last column: how the 2-thread VecEnv stepped at the end)
     for (const auto& name : names) {
         const double single = single_env_rate(name, steps);
         const double one = vec_env_rate(name, num_envs, 1, steps / num_envs);
-        const double two = vec_env_rate(name, num_envs, 2, steps / num_envs);
-        std::printf("%-12s %14.0f %18.0f %18.0f %7.2fx\n", name.c_str(), single, one, two,
-                    two / one);
+        bool on_threads = false;
+        const double two = vec_env_rate(name, num_envs, 2, steps / num_envs, &on_threads);
+        // The VecEnv steps cheap envs serially even with 2 threads (a hand-off costs more).
+        std::printf("%-12s %14.0f %18.0f %18.0f %7.2fx  %s\n", name.c_str(), single, one, two,
+                    two / one, on_threads ? "threads" : "serial");
     }
     return 0;
 }
