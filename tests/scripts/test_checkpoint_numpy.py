@@ -9,14 +9,9 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-fails = 0
+from script_checks import ROOT, Checks
 
-
-def check(ok, what):
-    global fails
-    print(("ok: " if ok else "FAIL: ") + what)
-    fails += 0 if ok else 1
+check = Checks()
 
 
 def docs_block():
@@ -62,8 +57,7 @@ def main():
             check(False, "a damaged copy is refused by the docs' code")
         except ValueError as e:
             check("checksum mismatch" in str(e), f"a damaged copy is refused: {e}")
-    print(f"{fails} failure(s)")
-    return 1 if fails else 0
+    return check.exit_code()
 
 
 if __name__ == "__main__":

@@ -9,14 +9,9 @@ import re
 import subprocess
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-fails = 0
+from script_checks import ROOT, Checks
 
-
-def check(ok, what):
-    global fails
-    print(("ok: " if ok else "FAIL: ") + what)
-    fails += 0 if ok else 1
+check = Checks()
 
 
 def rows(path):
@@ -55,4 +50,4 @@ for env, text in tables.items():
               f"{env} acerac noise-value seed 0: {want} in {line}")
         cells += 1
 check(cells >= 4, f"{cells} cells compared")
-sys.exit(1 if fails else 0)
+sys.exit(check.exit_code())
