@@ -3,10 +3,12 @@
 // usage: checkpoint_bench [env=Pendulum] [max_envs=65536]
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
 
+#include "acerac/core/memory_budget.h"
 #include "acerac/core/tensor_archive.h"
 #include "acerac/core/vec_env.h"
 
@@ -24,9 +26,19 @@ int main(int argc, char** argv) {
     const int max_envs = argc > 2 ? std::stoi(argv[2]) : 65536;
     std::printf("%-8s %10s %10s %10s %12s %12s %10s\n", "envs", "save s", "load s", "MiB",
                 "save us/env", "load us/env", "vs first");
-    double first_per_env = 0;
+    double first_per_env = 0, env_bytes = 0;
     for (int n = 1024; n <= max_envs; n *= 2) {
+        // A Bullet env takes megabytes (Hopper ~7 MiB): stop before the envs outgrow
+        // the memory instead of being killed.
+        const double need = 1.1 * n * env_bytes;
+        if (need > 0.8 * acerac::available_memory_bytes()) {
+            std::printf("(stopped before %d envs: about %s needed)\n", n,
+                        acerac::format_bytes(need).c_str());
+            break;
+        }
+        const double heap_before = acerac::heap_in_use_bytes();
         auto vec = acerac::make_vec_env(env, {}, n, 1);
+        env_bytes = std::max(env_bytes, (acerac::heap_in_use_bytes() - heap_before) / n);
         vec->reset(0);
         auto t0 = std::chrono::steady_clock::now();
         acerac::TensorArchive archive;
