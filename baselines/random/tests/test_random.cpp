@@ -35,7 +35,10 @@ TEST_CASE("random agent: evaluation does not move the exploration stream", "[ran
 
 TEST_CASE("random agent: the evaluation action is a function of the observation", "[random]") {
     RandomAgent agent(acerac::testing::pendulum_context(1, 3), RandomOptions{});
-    const torch::Tensor obs = torch::randn({64, 3});
+    // Fixed observations: drawn from the unseeded global generator they differed from run to run
+    // under ASan (addresses), and the mean check below then failed about one run in four.
+    const torch::Tensor obs =
+        torch::sin(torch::arange(192, torch::kFloat32).reshape({64, 3}) * 0.731f) * 3.0f;
     const torch::Tensor a = evaluate(agent, obs);
     REQUIRE(torch::equal(a, evaluate(agent, obs)));
     // Row i depends on row i only: the same observation in another batch gets the same action.
