@@ -4,11 +4,12 @@
 its wall-time column and of every checkpoint record but the wall time. A refactoring must leave
 every line of the digest as it was: the committed one (identity_digest.txt) was written by the
 release build on the project's machines (an -O0 build rounds differently). OpenBLAS picks its
-kernels by the CPU, so on another CPU model only the runs that do no matrix products (the random
+kernels by the CPU, so on another CPU (model, kernel, vector extensions) only the runs that do no matrix products (the random
 agent's: envs, evaluation, checkpoint layout) are compared, and the test says so.
 
 usage: identity_digest.py ACERAC_BINARY            compare with identity_digest.txt
        identity_digest.py ACERAC_BINARY --write    write identity_digest.txt anew"""
+import ctypes
 import json
 import os
 import struct
@@ -89,10 +90,23 @@ def digest(binary):
 
 
 def cpu_model():
+    """The CPU as the kernels see it: its model name, OpenBLAS's kernel choice and the vector
+    extensions ATen dispatches on."""
+    model, flags = "unknown", set()
     for line in open("/proc/cpuinfo"):
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return "unknown"
+        if line.startswith("model name") and model == "unknown":
+            model = line.split(":", 1)[1].strip()
+        if line.startswith("flags"):
+            flags = set(line.split(":", 1)[1].split())
+            break
+    try:
+        get = ctypes.CDLL("libblas.so.3").openblas_get_corename
+        get.restype = ctypes.c_char_p
+        blas = "OpenBLAS " + get().decode()
+    except (OSError, AttributeError):
+        blas = "BLAS unknown"
+    vector = "+".join(f for f in ("avx2", "fma", "avx512f") if f in flags) or "no avx2"
+    return f"{model}; {blas}; {vector}"
 
 
 def main():
