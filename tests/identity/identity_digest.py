@@ -4,8 +4,9 @@
 its wall-time column and of every checkpoint record but the wall time. A refactoring must leave
 every line of the digest as it was: the committed one (identity_digest.txt) was written by the
 release build on the project's machines (an -O0 build rounds differently). OpenBLAS picks its
-kernels by the CPU, so on another CPU (model, kernel, vector extensions) only the runs that do no matrix products (the random
-agent's: envs, evaluation, checkpoint layout) are compared, and the test says so.
+kernels by the CPU, so on another CPU (model, kernel, vector extensions) only the runs that do no
+matrix products (the random agent's: envs, evaluation, checkpoint layout) are compared, and the
+test says so.
 
 usage: identity_digest.py ACERAC_BINARY            compare with identity_digest.txt
        identity_digest.py ACERAC_BINARY --write    write identity_digest.txt anew"""
