@@ -30,6 +30,9 @@ inline void require_unit(const char* name, double v) {
 inline void require_at_least(const char* name, int64_t v, int64_t min) {
     if (v < min) bad_flag(name, std::to_string(v), "must be >= " + std::to_string(min));
 }
+inline void require_at_most(const char* name, int64_t v, int64_t max) {
+    if (v > max) bad_flag(name, std::to_string(v), "must be <= " + std::to_string(max));
+}
 
 // The options, validated: for an agent constructor's initialiser list, so a bad value is
 // reported before any network or buffer is built.

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "acerac/core/learning_agent.h"
+#include "acerac/core/option_checks.h"
 #include "acerac/core/strings.h"
 #include "acerac/core/time_scale.h"
 #include "acerac/core/training/episode_tracker.h"
@@ -18,35 +19,25 @@
 namespace acerac {
 
 void TrainOptions::validate() const {
-    auto at_least = [](const char* name, int64_t v, int64_t min) {
-        if (v < min) {
-            throw std::invalid_argument("--" + kebab(name) + " must be >= " + std::to_string(min) +
-                                        " (got " + std::to_string(v) + ")");
-        }
-    };
+    using option_checks::require_at_least;
+    using option_checks::require_at_most;
+    require_at_least("steps", steps_, 0);
+    require_at_least("seed", seed_, 0);
+    require_at_least("eval_every", eval_every_, 1);
+    require_at_least("eval_episodes", eval_episodes_, 1);
+    require_at_least("num_envs", num_envs_, 1);
+    require_at_least("env_threads", env_threads_, 1);
+    require_at_least("update_threads", update_threads_, 1);
+    require_at_least("log_every", log_every_, 1);
+    require_at_least("checkpoint_every", checkpoint_every_, 0);
+    checked_time_scale(time_scale_);
+    require_at_least("record_every", record_every_, 0);
     // Upper bounds keep every count within what the loop computes with (an int per env slot,
     // a thread per env or update worker, 1000 x finer steps at most) before the memory budget.
-    auto at_most = [](const char* name, int64_t v, int64_t max) {
-        if (v > max) {
-            throw std::invalid_argument("--" + kebab(name) + " must be <= " + std::to_string(max) +
-                                        " (got " + std::to_string(v) + ")");
-        }
-    };
-    at_least("steps", steps_, 0);
-    at_least("seed", seed_, 0);
-    at_least("eval_every", eval_every_, 1);
-    at_least("eval_episodes", eval_episodes_, 1);
-    at_least("num_envs", num_envs_, 1);
-    at_least("env_threads", env_threads_, 1);
-    at_least("update_threads", update_threads_, 1);
-    at_least("log_every", log_every_, 1);
-    at_least("checkpoint_every", checkpoint_every_, 0);
-    checked_time_scale(time_scale_);
-    at_least("record_every", record_every_, 0);
-    at_most("num_envs", num_envs_, kMaxEnvs);
-    at_most("eval_episodes", eval_episodes_, kMaxEnvs);
-    at_most("env_threads", env_threads_, kMaxThreads);
-    at_most("update_threads", update_threads_, kMaxThreads);
+    require_at_most("num_envs", num_envs_, kMaxEnvs);
+    require_at_most("eval_episodes", eval_episodes_, kMaxEnvs);
+    require_at_most("env_threads", env_threads_, kMaxThreads);
+    require_at_most("update_threads", update_threads_, kMaxThreads);
     if (steps_ > 0 && steps_ < num_envs_) {
         // One vector step advances every env: fewer steps than envs cannot be counted exactly.
         throw std::invalid_argument(

@@ -120,11 +120,11 @@ const StepBatch& VecEnv::step(const torch::Tensor& actions) {
     // measure an env step; the threads are used when the envs' serial time exceeds a hand-off.
     const bool threads = pool_.num_threads() > 1 && measured_ && (steps_ % 256 != 0) &&
                          step_ns_per_env_ * static_cast<double>(n) > kHandOffNs;
-    const auto t0 = std::chrono::steady_clock::now();
     last_on_threads_ = threads;
     if (threads) {
         pool_.parallel_for(static_cast<int>(n), step_env);
     } else {
+        const auto t0 = std::chrono::steady_clock::now();
         for (int i = 0; i < static_cast<int>(n); ++i) step_env(i);
         const double ns =
             std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0)

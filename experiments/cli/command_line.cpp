@@ -75,8 +75,7 @@ std::string explain_unknown_flag(const CLI::App& app, int argc, char** argv,
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         if (arg.rfind("--", 0) != 0 || arg.size() == 2) continue;
-        const std::string name = arg.substr(
-            2, arg.find('=') == std::string::npos ? std::string::npos : arg.find('=') - 2);
+        const std::string name = arg.substr(2, arg.find('=') - 2);  // npos - 2: to the end
         if (known.count(name)) continue;
         if (command_name == "train") {
             std::vector<std::string> owners;
@@ -132,7 +131,6 @@ int run_command_line(int argc, char** argv) {
         try {
             app.parse(args);
         } catch (const CLI::ExtrasError& e) {
-            const auto [algo, env] = algo_and_env(argc, argv);
             const std::string better = explain_unknown_flag(app, argc, argv, algo, env);
             if (better.empty()) throw;
             throw std::invalid_argument(better);
