@@ -36,6 +36,7 @@ include(GNUInstallDirs)
 include(AceracWarnings)
 include(AceracDependencies)
 include(AceracComponents)
+include(AceracForwardingHeaders)
 
 # Where the CLI finds its default config files when run from the build tree.
 set(ACERAC_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})

@@ -14,12 +14,12 @@ add_library(acerac_cli_commands STATIC
     cli/plugins.cpp
     cli/recording.cpp)
 target_link_libraries(acerac_cli_commands PUBLIC acerac::core acerac::render CLI11::CLI11)
-target_precompile_headers(acerac_cli_commands REUSE_FROM acerac_core)
+acerac_use_torch_pch(acerac_cli_commands)
 acerac_set_warnings(acerac_cli_commands)
 
 add_executable(acerac cli/main.cpp)
 target_link_libraries(acerac PRIVATE acerac_cli_commands acerac::components)
-target_precompile_headers(acerac REUSE_FROM acerac_core)
+acerac_use_torch_pch(acerac)
 # Out-of-tree algorithms are loaded with --plugin (dlopen).
 target_link_libraries(acerac_cli_commands PRIVATE ${CMAKE_DL_LIBS})
 # The installed program finds the core libraries in <prefix>/lib.

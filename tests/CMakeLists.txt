@@ -16,7 +16,7 @@ function(acerac_add_test name)
     # Torch tests share the core's precompiled LibTorch headers (most of their compile time).
     foreach(lib acerac::components acerac::core)
         if(lib IN_LIST T_LIBS)
-            target_precompile_headers(${name} REUSE_FROM acerac_core)
+            acerac_use_torch_pch(${name})
             break()
         endif()
     endforeach()
@@ -35,6 +35,10 @@ acerac_add_test(test_configs SOURCES cli/test_configs.cpp LIBS acerac_cli_comman
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:acerac>)
 # Every docs/FILE.md#anchor the sources cite exists; nothing cites material outside the repository.
 add_test(NAME doc_links COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_links.py ${PROJECT_SOURCE_DIR})
+# The core's rooms: who may include what (docs/extending.md#the-cores-rooms); and that the check
+# catches each kind of broken rule.
+add_test(NAME rooms COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_rooms.py ${PROJECT_SOURCE_DIR})
+add_test(NAME rooms_rules COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_check_rooms.py)
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)
     add_test(NAME clang_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh

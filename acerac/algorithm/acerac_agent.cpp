@@ -9,11 +9,11 @@
 #include <stdexcept>
 
 #include "acerac/algorithm/noise_value_critic.h"
-#include "acerac/core/archive.h"
-#include "acerac/core/memory_budget.h"
+#include "acerac/core/agent/option_checks.h"
+#include "acerac/core/archive/state_archive.h"
+#include "acerac/core/base/memory_budget.h"
+#include "acerac/core/base/strings.h"
 #include "acerac/core/noise/noise.h"
-#include "acerac/core/option_checks.h"
-#include "acerac/core/strings.h"
 
 namespace acerac::algorithm {
 

@@ -22,10 +22,10 @@
 #include <vector>
 
 #include "acerac/algorithm/window_sampler.h"
-#include "acerac/core/mlp.h"
+#include "acerac/core/agent/mlp.h"
+#include "acerac/core/agent/off_policy.h"
+#include "acerac/core/base/thread_pool.h"
 #include "acerac/core/noise/ar1.h"
-#include "acerac/core/off_policy.h"
-#include "acerac/core/thread_pool.h"
 
 namespace acerac::algorithm {
 

@@ -12,7 +12,7 @@
 #include <torch/types.h>
 
 #include "acerac/algorithm/acerac_agent.h"
-#include "acerac/core/mlp.h"
+#include "acerac/core/agent/mlp.h"
 
 namespace acerac::algorithm {
 

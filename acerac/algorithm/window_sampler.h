@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <string>
 
-#include "acerac/core/replay.h"
+#include "acerac/core/agent/replay.h"
 
 namespace acerac::algorithm {
 

@@ -9,9 +9,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "acerac/core/archive.h"
-#include "acerac/core/option_checks.h"
-#include "acerac/core/strings.h"
+#include "acerac/core/agent/option_checks.h"
+#include "acerac/core/archive/state_archive.h"
+#include "acerac/core/base/strings.h"
 
 namespace acerac::acer {
 

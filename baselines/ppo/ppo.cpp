@@ -8,10 +8,10 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "acerac/core/archive.h"
-#include "acerac/core/option_checks.h"
-#include "acerac/core/strings.h"
-#include "acerac/core/training/stop_signals.h"
+#include "acerac/core/agent/option_checks.h"
+#include "acerac/core/archive/state_archive.h"
+#include "acerac/core/base/stop_signals.h"
+#include "acerac/core/base/strings.h"
 
 namespace acerac::ppo {
 

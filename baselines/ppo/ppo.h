@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "acerac/core/mlp.h"
+#include "acerac/core/agent/mlp.h"
+#include "acerac/core/agent/on_policy.h"
 #include "acerac/core/noise/noise.h"
-#include "acerac/core/on_policy.h"
 
 namespace acerac::ppo {
 

@@ -2,7 +2,7 @@
 
 #include <torch/torch.h>
 
-#include "acerac/core/archive.h"
+#include "acerac/core/archive/state_archive.h"
 
 namespace acerac::random {
 

@@ -1,7 +1,7 @@
 // Uniform random actions in the (normalised) action box: runs the whole loop before any learner.
 #pragma once
 
-#include "acerac/core/agent.h"
+#include "acerac/core/agent/agent.h"
 
 namespace acerac::random {
 

@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "acerac/core/mlp.h"
+#include "acerac/core/agent/mlp.h"
+#include "acerac/core/agent/off_policy.h"
+#include "acerac/core/base/thread_pool.h"
 #include "acerac/core/noise/noise.h"
-#include "acerac/core/off_policy.h"
-#include "acerac/core/thread_pool.h"
 
 namespace acerac::sac {
 

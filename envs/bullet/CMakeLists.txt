@@ -8,7 +8,7 @@ add_library(acerac_envs_bullet STATIC
     register.cpp)
 add_library(acerac::envs_bullet ALIAS acerac_envs_bullet)
 target_link_libraries(acerac_envs_bullet
-    PUBLIC acerac::env_core acerac::bullet
+    PUBLIC acerac::env acerac::bullet
     PRIVATE tinyxml2::tinyxml2)
 target_compile_definitions(acerac_envs_bullet PRIVATE
     ACERAC_BULLET_ROBOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")

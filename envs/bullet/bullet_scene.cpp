@@ -11,7 +11,7 @@
 
 #include <cmath>
 
-#include "acerac/core/scene.h"
+#include "acerac/core/env/scene.h"
 #include "envs/bullet/locomotion_env.h"
 
 namespace acerac::envs::bullet {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "acerac/core/env.h"
+#include "acerac/core/env/env.h"
 #include "envs/bullet/bullet_world.h"
 
 namespace acerac::envs::bullet {

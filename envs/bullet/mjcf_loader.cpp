@@ -16,7 +16,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "acerac/core/install_dirs.h"
+#include "acerac/core/base/install_dirs.h"
 
 #ifndef ACERAC_BULLET_ROBOT_DIR
 #define ACERAC_BULLET_ROBOT_DIR "envs/bullet/robots"

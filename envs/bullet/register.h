@@ -2,7 +2,7 @@
 // as aliases).
 #pragma once
 
-#include "acerac/core/env_registry.h"
+#include "acerac/core/env/env_registry.h"
 
 namespace acerac::envs {
 

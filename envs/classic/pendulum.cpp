@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "acerac/core/env_registry.h"
-#include "acerac/core/scene.h"
+#include "acerac/core/env/env_registry.h"
+#include "acerac/core/env/scene.h"
 
 namespace acerac::envs {
 

@@ -4,7 +4,7 @@
 #include <array>
 #include <random>
 
-#include "acerac/core/env.h"
+#include "acerac/core/env/env.h"
 
 namespace acerac::envs {
 

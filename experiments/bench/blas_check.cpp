@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "acerac/core/mlp.h"
+#include "acerac/core/agent/mlp.h"
 
 int main() {
     mallopt(M_MMAP_THRESHOLD, 256 << 20);

@@ -8,9 +8,9 @@
 #include <cstdio>
 #include <string>
 
-#include "acerac/core/memory_budget.h"
-#include "acerac/core/tensor_archive.h"
-#include "acerac/core/vec_env.h"
+#include "acerac/core/archive/tensor_archive.h"
+#include "acerac/core/base/memory_budget.h"
+#include "acerac/core/env/vec_env.h"
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "acerac/core/env_registry.h"
-#include "acerac/core/vec_env.h"
+#include "acerac/core/env/env_registry.h"
+#include "acerac/core/env/vec_env.h"
 
 namespace {
 

@@ -23,10 +23,10 @@
 #include <utility>
 #include <vector>
 
-#include "acerac/core/agent.h"
-#include "acerac/core/compute_threads.h"
-#include "acerac/core/mlp.h"
-#include "acerac/core/vec_env.h"
+#include "acerac/core/agent/agent.h"
+#include "acerac/core/agent/mlp.h"
+#include "acerac/core/env/vec_env.h"
+#include "acerac/core/run/compute_threads.h"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // acerac algos: the registered algorithms (what tests, the smoke run and sweeps iterate over).
 #include <cstdio>
 
-#include "acerac/core/agent.h"
+#include "acerac/core/agent/agent.h"
 #include "experiments/cli/commands.h"
 
 namespace acerac::cli {

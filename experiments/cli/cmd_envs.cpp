@@ -1,7 +1,7 @@
 #include <cstdio>
 
-#include "acerac/core/env_registry.h"
-#include "acerac/core/strings.h"
+#include "acerac/core/base/strings.h"
+#include "acerac/core/env/env_registry.h"
 #include "experiments/cli/commands.h"
 
 namespace acerac::cli {

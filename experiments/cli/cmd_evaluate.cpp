@@ -4,14 +4,14 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "acerac/core/agent.h"
-#include "acerac/core/config_file.h"
-#include "acerac/core/env_registry.h"
-#include "acerac/core/strings.h"
-#include "acerac/core/time_scale.h"
-#include "acerac/core/trainer.h"
-#include "acerac/core/training/checkpoint.h"
-#include "acerac/core/training/evaluation.h"
+#include "acerac/core/agent/agent.h"
+#include "acerac/core/base/config_file.h"
+#include "acerac/core/base/strings.h"
+#include "acerac/core/env/env_registry.h"
+#include "acerac/core/run/checkpoint.h"
+#include "acerac/core/run/evaluation.h"
+#include "acerac/core/run/time_scale.h"
+#include "acerac/core/run/trainer.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
 #include "experiments/cli/recording.h"

@@ -4,11 +4,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "acerac/core/csv_reader.h"
-#include "acerac/core/env_registry.h"
-#include "acerac/core/run_files.h"
-#include "acerac/core/strings.h"
-#include "acerac/core/time_scale.h"
+#include "acerac/core/base/csv_reader.h"
+#include "acerac/core/base/strings.h"
+#include "acerac/core/env/env_registry.h"
+#include "acerac/core/run/run_files.h"
+#include "acerac/core/run/time_scale.h"
 #include "experiments/cli/commands.h"
 
 namespace acerac::cli {

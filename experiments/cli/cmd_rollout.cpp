@@ -10,14 +10,14 @@
 #include <random>
 #include <string>
 
-#include "acerac/core/env_registry.h"
-#include "acerac/core/memory_budget.h"
+#include "acerac/core/agent/seeding.h"
+#include "acerac/core/base/memory_budget.h"
+#include "acerac/core/base/strings.h"
+#include "acerac/core/env/env_registry.h"
 #include "acerac/core/noise/noise.h"
-#include "acerac/core/run_files.h"
-#include "acerac/core/seeding.h"
-#include "acerac/core/smoothness.h"
-#include "acerac/core/strings.h"
-#include "acerac/core/time_scale.h"
+#include "acerac/core/run/run_files.h"
+#include "acerac/core/run/smoothness.h"
+#include "acerac/core/run/time_scale.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
 #include "experiments/cli/recording.h"

@@ -8,12 +8,12 @@
 #include <set>
 #include <stdexcept>
 
-#include "acerac/core/agent.h"
-#include "acerac/core/config_file.h"
-#include "acerac/core/env_registry.h"
-#include "acerac/core/run_failure.h"
-#include "acerac/core/strings.h"
-#include "acerac/core/trainer.h"
+#include "acerac/core/agent/agent.h"
+#include "acerac/core/base/config_file.h"
+#include "acerac/core/base/run_failure.h"
+#include "acerac/core/base/strings.h"
+#include "acerac/core/env/env_registry.h"
+#include "acerac/core/run/trainer.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
 #include "experiments/cli/plugins.h"

@@ -6,7 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "acerac/core/strings.h"
+#include "acerac/core/base/strings.h"
 
 namespace acerac::cli {
 

@@ -7,8 +7,8 @@
 #include <set>
 #include <string>
 
-#include "acerac/core/config_file.h"
-#include "acerac/core/options.h"
+#include "acerac/core/agent/options.h"
+#include "acerac/core/base/config_file.h"
 
 namespace acerac::cli {
 

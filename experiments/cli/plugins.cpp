@@ -8,8 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "acerac/core/agent.h"
-#include "acerac/core/env_registry.h"
+#include "acerac/core/agent/agent.h"
+#include "acerac/core/env/env_registry.h"
 
 namespace fs = std::filesystem;
 

@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-#include "acerac/core/env_registry.h"
+#include "acerac/core/env/env_registry.h"
 
 namespace acerac::cli {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "acerac/core/agent.h"
-#include "acerac/core/env.h"
+#include "acerac/core/agent/agent.h"
+#include "acerac/core/env/env.h"
 #include "experiments/render/recorder.h"
 
 namespace acerac::cli {

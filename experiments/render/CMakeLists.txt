@@ -11,7 +11,7 @@ add_library(acerac_render
     rasterizer.cpp
     recorder.cpp)
 add_library(acerac::render ALIAS acerac_render)
-target_link_libraries(acerac_render PUBLIC acerac::env_core PRIVATE PNG::PNG)
+target_link_libraries(acerac_render PUBLIC acerac::env PRIVATE PNG::PNG)
 acerac_set_warnings(acerac_render)
 
 if(ACERAC_BUILD_BENCH AND TARGET acerac_envs_bullet)

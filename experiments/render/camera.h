@@ -4,7 +4,7 @@
 
 #include <array>
 
-#include "acerac/core/scene.h"
+#include "acerac/core/env/scene.h"
 
 namespace acerac::render {
 

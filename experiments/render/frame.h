@@ -2,7 +2,7 @@
 // status text over it and the action strip under it.
 #pragma once
 
-#include "acerac/core/scene.h"
+#include "acerac/core/env/scene.h"
 #include "experiments/render/camera.h"
 #include "experiments/render/image.h"
 #include "experiments/render/overlay.h"

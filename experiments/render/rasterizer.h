@@ -7,7 +7,7 @@
 
 #include <vector>
 
-#include "acerac/core/scene.h"
+#include "acerac/core/env/scene.h"
 #include "experiments/render/camera.h"
 #include "experiments/render/image.h"
 

@@ -16,8 +16,8 @@
 #include <memory>
 #include <string>
 
-#include "acerac/core/env.h"
-#include "acerac/core/scene.h"
+#include "acerac/core/env/env.h"
+#include "acerac/core/env/scene.h"
 #include "experiments/render/encoders.h"
 #include "experiments/render/frame.h"
 #include "experiments/render/overlay.h"

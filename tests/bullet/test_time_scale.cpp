@@ -5,7 +5,7 @@
 #include <thread>
 #include <vector>
 
-#include "acerac/core/env_registry.h"
+#include "acerac/core/env/env_registry.h"
 #include "bullet_test_util.h"
 #include "envs/bullet/register.h"
 

@@ -3,10 +3,10 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 
-#include "acerac/core/agent.h"
-#include "acerac/core/config_file.h"
-#include "acerac/core/env_registry.h"
-#include "acerac/core/trainer.h"
+#include "acerac/core/agent/agent.h"
+#include "acerac/core/base/config_file.h"
+#include "acerac/core/env/env_registry.h"
+#include "acerac/core/run/trainer.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
 

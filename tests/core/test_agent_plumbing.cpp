@@ -12,12 +12,12 @@
 #include <sstream>
 #include <vector>
 
-#include "acerac/core/agent.h"
-#include "acerac/core/env_registry.h"
-#include "acerac/core/learning_agent.h"
-#include "acerac/core/metrics.h"
-#include "acerac/core/off_policy.h"
-#include "acerac/core/vec_env.h"
+#include "acerac/core/agent/agent.h"
+#include "acerac/core/agent/learning_agent.h"
+#include "acerac/core/agent/metrics.h"
+#include "acerac/core/agent/off_policy.h"
+#include "acerac/core/env/env_registry.h"
+#include "acerac/core/env/vec_env.h"
 
 namespace {
 

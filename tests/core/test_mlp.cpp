@@ -4,7 +4,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "acerac/core/mlp.h"
+#include "acerac/core/agent/mlp.h"
 
 using acerac::Activation;
 using acerac::Mlp;

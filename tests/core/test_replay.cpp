@@ -4,7 +4,7 @@
 #include <catch2/catch.hpp>
 #include <set>
 
-#include "acerac/core/replay.h"
+#include "acerac/core/agent/replay.h"
 
 using acerac::ReplayStorage;
 

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <string>
 
-#include "acerac/core/run_files.h"
+#include "acerac/core/run/run_files.h"
 #include "tests/support/temp_dir.h"
 
 namespace fs = std::filesystem;

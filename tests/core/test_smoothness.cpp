@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "acerac/core/smoothness.h"
+#include "acerac/core/run/smoothness.h"
 
 using acerac::action_smoothness;
 

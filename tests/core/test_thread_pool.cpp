@@ -6,8 +6,8 @@
 #include <thread>
 #include <vector>
 
-#include "acerac/core/compute_threads.h"
-#include "acerac/core/thread_pool.h"
+#include "acerac/core/base/thread_pool.h"
+#include "acerac/core/run/compute_threads.h"
 
 TEST_CASE("ThreadPool calls every index exactly once and propagates exceptions", "[core]") {
     for (int threads : {1, 2, 3}) {

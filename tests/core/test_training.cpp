@@ -1,4 +1,4 @@
-// The training loop's parts (acerac/core/training/): evaluation against a hand computation, the
+// The training loop's parts (acerac/core/run/): evaluation against a hand computation, the
 // episode tracker, the run-folder writers, and the checkpoint (round trip into fresh parts,
 // corrupt and mismatched files, an older layout).
 #include <spdlog/sinks/null_sink.h>
@@ -13,18 +13,18 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "acerac/core/agent.h"
-#include "acerac/core/env_registry.h"
-#include "acerac/core/run_files.h"
-#include "acerac/core/strings.h"
-#include "acerac/core/tensor_archive.h"
-#include "acerac/core/training/checkpoint.h"
-#include "acerac/core/training/episode_tracker.h"
-#include "acerac/core/training/evaluation.h"
-#include "acerac/core/training/progress_line.h"
-#include "acerac/core/training/run_writers.h"
-#include "acerac/core/training/stop_signals.h"
-#include "acerac/core/vec_env.h"
+#include "acerac/core/agent/agent.h"
+#include "acerac/core/archive/tensor_archive.h"
+#include "acerac/core/base/stop_signals.h"
+#include "acerac/core/base/strings.h"
+#include "acerac/core/env/env_registry.h"
+#include "acerac/core/env/vec_env.h"
+#include "acerac/core/run/checkpoint.h"
+#include "acerac/core/run/episode_tracker.h"
+#include "acerac/core/run/evaluation.h"
+#include "acerac/core/run/progress_line.h"
+#include "acerac/core/run/run_files.h"
+#include "acerac/core/run/run_writers.h"
 #include "tests/support/temp_dir.h"
 #include "toy_envs.h"
 

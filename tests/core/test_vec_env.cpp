@@ -4,9 +4,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "acerac/core/env_registry.h"
-#include "acerac/core/tensor_archive.h"
-#include "acerac/core/vec_env.h"
+#include "acerac/core/archive/tensor_archive.h"
+#include "acerac/core/env/env_registry.h"
+#include "acerac/core/env/vec_env.h"
 #include "envs/classic/pendulum.h"
 #include "toy_envs.h"
 

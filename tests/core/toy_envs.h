@@ -3,7 +3,7 @@
 
 #include <random>
 
-#include "acerac/core/env.h"
+#include "acerac/core/env/env.h"
 
 namespace acerac::testing {
 

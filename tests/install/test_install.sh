@@ -17,7 +17,9 @@ cmake --install "$build" --prefix "$prefix" > "$tmp/install.log" 2>&1 \
     || { cat "$tmp/install.log"; echo "FAIL: cmake --install"; exit 1; }
 acerac=$prefix/bin/acerac
 [ -x "$acerac" ] && pass "bin/acerac installed" || { echo "FAIL: no $acerac"; exit 1; }
-[ -f "$prefix/include/acerac/core/off_policy.h" ] && pass "headers installed" || fail "no headers"
+[ -f "$prefix/include/acerac/core/agent/off_policy.h" ] && pass "headers installed" || fail "no headers"
+grep -q '#include "acerac/core/agent/off_policy.h"' "$prefix/include/acerac/core/off_policy.h" \
+    && pass "old header paths forward to the rooms" || fail "no forwarding header core/off_policy.h"
 [ -f "$prefix/share/acerac/examples/toy_plugin/toy_agent.cpp" ] && pass "example plugin installed" \
     || fail "no share/acerac/examples/toy_plugin"
 ls "$prefix"/lib*/cmake/acerac/aceracConfig.cmake > /dev/null 2>&1 && pass "package config" \
@@ -42,12 +44,32 @@ rm -rf "$prefix/share/acerac" && cp -r "$tmp/share-backup" "$prefix/share/acerac
     && pass "installed train reads share/acerac/configs" || fail "config dir: $(cat "$tmp/dry")"
 
 # A project of its own: find_package(acerac) + acerac_add_plugin().
-cmake -S "$src/tests/install/toy_plugin" -B "$tmp/toy" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-    -DCMAKE_PREFIX_PATH="$prefix" > "$tmp/toy.log" 2>&1 \
-    && cmake --build "$tmp/toy" >> "$tmp/toy.log" 2>&1 \
-    || { cat "$tmp/toy.log"; echo "FAIL: the toy project does not build against the install"; exit 1; }
+build_toy() {  # build_toy SOURCE_DIR BUILD_DIR
+    cmake -S "$1" -B "$2" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" \
+        > "$2.log" 2>&1 && cmake --build "$2" >> "$2.log" 2>&1 \
+        || { cat "$2.log"; echo "FAIL: the toy project in $1 does not build"; exit 1; }
+    [ -f "$2/libacerac_toy.so" ] || { echo "FAIL: no $2/libacerac_toy.so"; exit 1; }
+}
+build_toy "$src/tests/install/toy_plugin" "$tmp/toy"
 plugin=$tmp/toy/libacerac_toy.so
-[ -f "$plugin" ] && pass "toy plugin built" || { echo "FAIL: no $plugin"; exit 1; }
+pass "toy plugin built"
+
+# The same plugin written against the old flat header paths still builds, through the installed
+# forwarding headers (each names the room its header moved to).
+cp -r "$src/tests/install/toy_plugin" "$tmp/toy_old_src"
+while IFS= read -r old; do
+    rel=${old#"$prefix/include/"}
+    new=$(sed -n 's/^#include "\(acerac\/core\/.*\)"$/\1/p' "$old")
+    [ -n "$new" ] && sed -i "s|<$new>|<$rel>|" "$tmp/toy_old_src/toy_agent.cpp"
+done < <(grep -l "^// Deprecated path" -r "$prefix/include/acerac/core")
+grep -q "<acerac/core/agent.h>" "$tmp/toy_old_src/toy_agent.cpp" \
+    && ! grep -q "<acerac/core/agent/" "$tmp/toy_old_src/toy_agent.cpp" \
+    && pass "toy plugin rewritten to the old paths" \
+    || fail "old paths: $(grep '#include <acerac' "$tmp/toy_old_src/toy_agent.cpp")"
+build_toy "$tmp/toy_old_src" "$tmp/toy_old"
+"$acerac" --plugin "$tmp/toy_old/libacerac_toy.so" algos --names 2>&1 | grep -qx toy \
+    && pass "the toy plugin on the old header paths builds and loads" \
+    || fail "old-path toy plugin does not load"
 
 "$acerac" --plugin "$plugin" algos --names > "$tmp/names" 2>&1
 grep -qx toy "$tmp/names" && grep -qx sac "$tmp/names" && pass "algos lists the plugin's toy" \

@@ -17,12 +17,12 @@
 #include <string>
 #include <vector>
 
-#include "acerac/core/agent.h"
-#include "acerac/core/config_file.h"
-#include "acerac/core/tensor_archive.h"
-#include "acerac/core/trainer.h"
-#include "acerac/core/training/checkpoint.h"
-#include "acerac/core/vec_env.h"
+#include "acerac/core/agent/agent.h"
+#include "acerac/core/archive/tensor_archive.h"
+#include "acerac/core/base/config_file.h"
+#include "acerac/core/env/vec_env.h"
+#include "acerac/core/run/checkpoint.h"
+#include "acerac/core/run/trainer.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
 
@@ -83,7 +83,7 @@ struct SmallRun {
         }
     }
 
-    // The checkpoint file the trainer writes for this run (acerac/core/training/checkpoint.h),
+    // The checkpoint file the trainer writes for this run (acerac/core/run/checkpoint.h),
     // with no clock reading and no global generator in it, so the same run always gives the same
     // bytes (the fuzz cases mutate it and must be repeatable).
     std::string checkpoint() const {

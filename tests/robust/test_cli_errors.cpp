@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "acerac/core/strings.h"
+#include "acerac/core/base/strings.h"
 #include "robust_test_util.h"
 
 namespace {

@@ -21,8 +21,8 @@
 #include <set>
 #include <typeinfo>
 
-#include "acerac/core/config_file.h"
-#include "acerac/core/csv_reader.h"
+#include "acerac/core/base/config_file.h"
+#include "acerac/core/base/csv_reader.h"
 #include "envs/bullet/mjcf_loader.h"
 #include "robust_test_util.h"
 

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "acerac/core/agent.h"
+#include "acerac/core/agent/agent.h"
 #include "experiments/cli/commands.h"
 #include "robust_test_util.h"
 

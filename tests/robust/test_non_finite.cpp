@@ -15,12 +15,12 @@
 #include <memory>
 #include <string>
 
-#include "acerac/core/agent.h"
-#include "acerac/core/archive.h"
-#include "acerac/core/checkpoint_file.h"
-#include "acerac/core/env_registry.h"
-#include "acerac/core/run_failure.h"
-#include "acerac/core/trainer.h"
+#include "acerac/core/agent/agent.h"
+#include "acerac/core/archive/checkpoint_file.h"
+#include "acerac/core/archive/state_archive.h"
+#include "acerac/core/base/run_failure.h"
+#include "acerac/core/env/env_registry.h"
+#include "acerac/core/run/trainer.h"
 #include "robust_test_util.h"
 
 namespace {

@@ -19,13 +19,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "acerac/core/checkpoint_file.h"
-#include "acerac/core/csv_reader.h"
-#include "acerac/core/memory_budget.h"
-#include "acerac/core/replay.h"
-#include "acerac/core/run_failure.h"
-#include "acerac/core/run_files.h"
-#include "acerac/core/run_lock.h"
+#include "acerac/core/agent/replay.h"
+#include "acerac/core/archive/checkpoint_file.h"
+#include "acerac/core/base/csv_reader.h"
+#include "acerac/core/base/memory_budget.h"
+#include "acerac/core/base/run_failure.h"
+#include "acerac/core/run/run_files.h"
+#include "acerac/core/run/run_lock.h"
 #include "robust_test_util.h"
 
 namespace fs = std::filesystem;

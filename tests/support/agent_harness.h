@@ -11,10 +11,10 @@
 #include <utility>
 #include <vector>
 
-#include "acerac/core/agent.h"
-#include "acerac/core/env_registry.h"
-#include "acerac/core/trainer.h"
-#include "acerac/core/vec_env.h"
+#include "acerac/core/agent/agent.h"
+#include "acerac/core/env/env_registry.h"
+#include "acerac/core/env/vec_env.h"
+#include "acerac/core/run/trainer.h"
 
 namespace acerac::testing {
 

@@ -10,7 +10,7 @@
 
 #include "acerac/algorithm/acerac_agent.h"
 #include "acerac/algorithm/window_sampler.h"
-#include "acerac/core/mlp.h"
+#include "acerac/core/agent/mlp.h"
 #include "tests/support/agent_harness.h"
 
 namespace acerac::algorithm::testing {

@@ -11,9 +11,9 @@
 
 #include "acerac/algorithm/acerac_agent.h"
 #include "acerac/algorithm/tests/acerac_test_support.h"
-#include "acerac/core/strings.h"
-#include "acerac/core/trainer.h"
-#include "acerac/core/vec_env.h"
+#include "acerac/core/base/strings.h"
+#include "acerac/core/env/vec_env.h"
+#include "acerac/core/run/trainer.h"
 #include "tests/support/agent_harness.h"
 
 namespace {

@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "acerac/core/memory_budget.h"
+#include "acerac/core/base/memory_budget.h"
 
 namespace acerac {
 

@@ -6,10 +6,10 @@
 #include <stdexcept>
 #include <utility>
 
+#include "acerac/core/agent/option_checks.h"
+#include "acerac/core/base/strings.h"
 #include "acerac/core/noise/ar1.h"
 #include "acerac/core/noise/colored.h"
-#include "acerac/core/option_checks.h"
-#include "acerac/core/strings.h"
 
 namespace acerac {
 

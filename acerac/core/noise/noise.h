@@ -15,9 +15,9 @@
 #include <memory>
 #include <string>
 
-#include "acerac/core/archive.h"
-#include "acerac/core/options.h"
-#include "acerac/core/tensor_archive.h"
+#include "acerac/core/agent/options.h"
+#include "acerac/core/archive/state_archive.h"
+#include "acerac/core/archive/tensor_archive.h"
 
 namespace acerac {
 

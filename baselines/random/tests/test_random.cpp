@@ -1,5 +1,5 @@
 // The random agent: uniform exploration in the action box, and an evaluation action that leaves
-// the exploration stream alone (the Agent contract in acerac/core/agent.h).
+// the exploration stream alone (the Agent contract in acerac/core/agent/agent.h).
 #include <torch/torch.h>
 
 #include <catch2/catch.hpp>

@@ -1,7 +1,7 @@
 // toy: REINFORCE (Williams 1992) with a linear Gaussian policy and a mean-return baseline, the
 // smallest learning algorithm an installed acerac trains out of tree (tests/install/).
-#include <acerac/core/agent.h>
-#include <acerac/core/on_policy.h>
+#include <acerac/core/agent/agent.h>
+#include <acerac/core/agent/on_policy.h>
 #include <torch/torch.h>
 
 #include <stdexcept>

@@ -9,7 +9,7 @@ function(acerac_add_fuzzer name source)
     target_link_libraries(${name} PRIVATE ${ARGN})
     target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
 endfunction()
-acerac_add_fuzzer(fuzz_config fuzz_config.cpp acerac::env_core)
-acerac_add_fuzzer(fuzz_csv fuzz_csv.cpp acerac::env_core)
+acerac_add_fuzzer(fuzz_config fuzz_config.cpp acerac::base)
+acerac_add_fuzzer(fuzz_csv fuzz_csv.cpp acerac::base)
 acerac_add_fuzzer(fuzz_mjcf fuzz_mjcf.cpp acerac::envs_bullet)
-acerac_add_fuzzer(fuzz_checkpoint fuzz_checkpoint.cpp acerac::core)  # seeds: corpus/checkpoint
+acerac_add_fuzzer(fuzz_checkpoint fuzz_checkpoint.cpp acerac::archive)  # seeds: corpus/checkpoint

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "acerac/core/checkpoint_file.h"
+#include "acerac/core/archive/checkpoint_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::string bytes(reinterpret_cast<const char*>(data), size);

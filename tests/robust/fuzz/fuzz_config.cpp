@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "acerac/core/config_file.h"
+#include "acerac/core/base/config_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     try {

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "acerac/core/csv_reader.h"
+#include "acerac/core/base/csv_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     try {

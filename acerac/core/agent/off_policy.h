@@ -1,0 +1,76 @@
+// The plumbing every off-policy agent shares (SB3's split: the algorithm writes only its gradient
+// step). The base stores every transition in a replay ring, gates learning, runs the gradient
+// steps, averages their metrics and checkpoints the replay, the random streams and the counters.
+//
+// One meaning for every off-policy agent (docs/glossary.md):
+//   - learning starts once `learning_starts` transitions are stored (all envs together);
+//   - `gradient_steps` are per environment step, i.e. per transition: one vector step of N envs
+//     gives N × gradient_steps gradient steps;
+//   - the replay holds `buffer_size` transitions in all: each env column ceil(buffer_size / N).
+#pragma once
+
+#include <torch/types.h>
+
+#include <vector>
+
+#include "acerac/core/agent/learning_agent.h"
+#include "acerac/core/agent/replay.h"
+
+namespace acerac {
+
+struct OffPolicyOptions {
+    TORCH_ARG(int64_t, buffer_size) = 1'000'000;  // replay capacity in transitions (papers: 1e6)
+    TORCH_ARG(int64_t, batch_size) = 256;         // minibatch rows per gradient step
+    TORCH_ARG(int64_t, learning_starts) = 1000;   // transitions stored before the first update
+    TORCH_ARG(int64_t, gradient_steps) = 1;       // gradient steps per environment step
+
+  public:  // TORCH_ARG leaves the members private
+    template <typename F>
+    void for_each_field(F&& f) {
+        f("buffer_size", buffer_size_, "replay capacity in transitions, all envs together",
+          TimeMeaning::kStepCount, {"memory", "memory_size"});
+        f("batch_size", batch_size_, "minibatch size (rows per gradient step)", TimeMeaning::kNone);
+        f("learning_starts", learning_starts_,
+          "transitions stored (all envs together) before the first gradient step",
+          TimeMeaning::kStepCount);
+        f("gradient_steps", gradient_steps_,
+          "gradient steps per environment step (N envs: N x this per vector step)",
+          TimeMeaning::kNone);
+    }
+    void validate() const;
+};
+
+class OffPolicyAgent : public LearningAgent {
+  public:
+    // Stores the transitions, plus the acting-time values remember()ed by act().
+    void observe(const StepBatch& batch) final;
+    bool ready_to_update() const final;
+    // gradient_steps × num_envs calls of gradient_step(); returns the mean of their metrics.
+    Metrics update() final;
+
+    const ReplayStorage& replay() const { return replay_; }
+    int64_t gradient_steps_done() const { return gradient_steps_done_; }
+
+  protected:
+    // extra_fields: per-transition values the algorithm records at acting time (e.g. the
+    // behaviour policy's mean or log-density), filled through remember().
+    OffPolicyAgent(const AgentContext& context, const OffPolicyOptions& options,
+                   std::vector<ReplayField> extra_fields = {});
+
+    // One minibatch update, drawn with sampling_rng(); returns its metrics (same names each time).
+    // The algorithm also writes learner_state() (LearningAgent); the base checkpoints the rest.
+    virtual Metrics gradient_step() = 0;
+
+    // True until learning starts: agents may act uniformly at random then (warm-up).
+    bool warming_up() const { return env_steps() < options_.learning_starts(); }
+    const OffPolicyOptions& off_policy_options() const { return options_; }
+
+  private:
+    void buffer_state(StateArchive& state) final;
+
+    OffPolicyOptions options_;
+    ReplayStorage replay_;
+    int64_t gradient_steps_done_ = 0;
+};
+
+}  // namespace acerac

@@ -1,0 +1,80 @@
+// Replay storage: a ring buffer of named tensors, kept apart from the samplers that read it.
+//
+// Layout: every field is stored as [capacity, num_envs, ...]: row t holds the t-th transition of
+// each training env, so consecutive rows of one env column are consecutive time steps of that
+// env (what window samplers need), whatever the number of envs.
+#pragma once
+
+#include <torch/types.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "acerac/core/archive/tensor_archive.h"
+
+namespace acerac {
+
+struct ReplayField {
+    std::string name;
+    std::vector<int64_t> shape;  // per-transition shape, e.g. {obs_dim}; {} for scalars
+    torch::ScalarType dtype = torch::kFloat32;
+};
+
+class ReplayStorage {
+  public:
+    // Refuses (std::invalid_argument) a size whose memory exceeds what is available, naming
+    // `what` (e.g. "--buffer-size 1000000") in the message.
+    ReplayStorage(int64_t capacity, int num_envs, std::vector<ReplayField> fields,
+                  const std::string& what = "replay storage");
+
+    // Bytes one transition takes (all fields), and the storage of capacity x num_envs of them.
+    static double transition_bytes(const std::vector<ReplayField>& fields);
+    static double bytes_needed(int64_t capacity, int num_envs,
+                               const std::vector<ReplayField>& fields);
+
+    // Appends one row: for every field, a tensor [num_envs, ...shape]. Fields must all be given.
+    void add(const std::vector<std::pair<std::string, torch::Tensor>>& row);
+
+    // [capacity, num_envs, ...shape]; rows >= size() are not valid yet.
+    const torch::Tensor& field(const std::string& name) const;
+    bool has_field(const std::string& name) const;
+
+    int64_t capacity() const { return capacity_; }
+    int num_envs() const { return num_envs_; }
+    int64_t size() const { return size_; }          // filled rows, <= capacity
+    int64_t cursor() const { return cursor_; }      // next row to be written
+    int64_t total_added() const { return total_; }  // rows ever added
+    int64_t transitions() const { return size_ * num_envs_; }
+
+    void save(TensorArchive& archive, const std::string& prefix) const;
+    void load(const TensorArchive& archive, const std::string& prefix);
+
+  private:
+    int field_index(const std::string& name) const;
+
+    int64_t capacity_;
+    int num_envs_;
+    std::vector<ReplayField> specs_;
+    std::vector<torch::Tensor> data_;
+    int64_t size_ = 0, cursor_ = 0, total_ = 0;
+};
+
+// Row and env indices of sampled transitions.
+struct ReplayIndex {
+    torch::Tensor row;  // [B] int64
+    torch::Tensor env;  // [B] int64
+};
+
+// Uniform transitions over everything stored (SAC, TD3, ACER starting points). The generator is
+// the agent's sampling stream.
+class UniformSampler {
+  public:
+    static ReplayIndex sample(const ReplayStorage& storage, int64_t batch_size,
+                              torch::Generator& generator);
+    // field[row, env] for each sampled pair → [B, ...shape].
+    static torch::Tensor gather(const ReplayStorage& storage, const std::string& name,
+                                const ReplayIndex& index);
+};
+
+}  // namespace acerac

@@ -1,0 +1,26 @@
+#include "acerac/core/base/install_dirs.h"
+
+#include <filesystem>
+#include <system_error>
+
+namespace fs = std::filesystem;
+
+namespace acerac {
+
+std::string executable_dir() {
+    std::error_code error;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", error);
+    return error ? std::string() : exe.parent_path().string();
+}
+
+std::string shipped_data_dir(const std::string& subdir, const std::string& source_dir) {
+    const std::string bin = executable_dir();
+    if (!bin.empty()) {
+        const fs::path installed = fs::path(bin).parent_path() / "share" / "acerac" / subdir;
+        std::error_code error;
+        if (fs::is_directory(installed, error)) return installed.string();
+    }
+    return source_dir;
+}
+
+}  // namespace acerac
