@@ -5,7 +5,7 @@
 // targets that move once every `policy_delay` critic steps. Defaults are rl-baselines3-zoo's tuned
 // PyBullet settings (hyperparams/td3.yml, the same for HalfCheetah-, Ant-, Hopper- and
 // Walker2DBulletEnv-v0) and, where the zoo sets nothing, SB3 1.x's TD3 defaults; the maths and
-// the sources are baselines/td3/README.md.
+// the sources are docs/baselines.md#td3.
 #pragma once
 
 #include <torch/arg.h>
@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "acerac/core/mlp.h"
+#include "acerac/core/agent/mlp.h"
+#include "acerac/core/agent/off_policy.h"
 #include "acerac/core/noise/noise.h"
-#include "acerac/core/off_policy.h"
 
 namespace acerac::td3 {
 
