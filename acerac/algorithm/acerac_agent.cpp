@@ -59,11 +59,7 @@ void AceracOptions::validate() const {
     require(adam_eps_ > 0.0 && std::isfinite(adam_eps_), "adam_eps", adam_eps_, "> 0");
     require(reward_scale_ > 0.0 && std::isfinite(reward_scale_), "reward_scale", reward_scale_,
             "> 0 and finite");
-    if (hidden_.empty()) bad_option("hidden", "an empty list", "a non-empty list of sizes >= 1");
-    for (int64_t h : hidden_) require(h >= 1, "hidden", h, "a list of sizes >= 1");
-    if (activation_ != "tanh" && activation_ != "relu") {
-        bad_option("activation", "'" + activation_ + "'", "tanh or relu");
-    }
+    option_checks::require_network(hidden_, activation_);
 }
 
 // =================================== networks ===================================
@@ -77,12 +73,12 @@ namespace {
 // matrices batch x τ x τ (docs/acerac.md#all-prefixes-at-once): τ³ grows fast, so the memory
 // decides before they are built.
 Ar1Precisions budgeted_precisions(const AceracOptions& options, double alpha) {
-    const double tau = static_cast<double>(options.window_length());
+    const double window_length = static_cast<double>(options.window_length());
     const double batch = static_cast<double>(options.off_policy().batch_size());
-    require_memory((2 * tau + batch) * tau * tau * sizeof(double),
+    require_memory((2 * window_length + batch) * window_length * window_length * sizeof(double),
                    "--window-length " + std::to_string(options.window_length()) +
                        ": the prefix precisions and a minibatch's Gram matrices",
-                   "(2 tau + batch) x tau^2 x 8 B");
+                   "(2 window_length + batch) x window_length^2 x 8 B");
     return ar1_prefix_precisions(options.window_length(), alpha);
 }
 
@@ -102,8 +98,7 @@ AceracAgent::AceracAgent(const AgentContext& context, const AceracOptions& optio
       actor_(make_mlp(obs_dim(), act_dim(), options_)),
       critic_(make_mlp(obs_dim() + (options_.noise_value_critic() ? act_dim() : 0), 1, options_)),
       // The exploration stream drives the noise (as the generator ACERAC always seeded from it).
-      noise_(make_noise(options_.noise(), num_envs(), act_dim(), context.spec.control_dt,
-                        context.spec.max_episode_steps, exploration_rng())),
+      noise_(make_noise(options_.noise(), context, exploration_rng())),
       precisions_(budgeted_precisions(options_, noise_->markov()->alpha())),
       update_pool_(std::make_unique<ThreadPool>(std::min(context.update_threads, 2))) {
     // Two separate Adam optimisers (β 0.9, 0.999, no weight decay), as the authors.
@@ -172,9 +167,9 @@ WindowBatch gather_window_batch(const ReplayStorage& storage, const Windows& win
 // The actor's half: every term that depends on θ (docs/acerac.md#window-densities, #bound-penalty).
 ActorTerms actor_terms(Mlp& actor, const WindowBatch& w, const Ar1Precisions& precisions,
                        const LossConstants& c) {
-    const int64_t batch = w.obs.size(0), tau = w.obs.size(1), d = w.action.size(2);
-    const auto steps = torch::arange(1, tau + 1, w.obs.options());
-    const auto alpha_pow = torch::pow(c.alpha, steps).view({1, tau, 1});  // α^{k+1}
+    const int64_t batch = w.obs.size(0), window_length = w.obs.size(1), d = w.action.size(2);
+    const auto steps = torch::arange(1, window_length + 1, w.obs.options());
+    const auto alpha_pow = torch::pow(c.alpha, steps).view({1, window_length, 1});  // α^{k+1}
     const auto valid = w.valid;
     const auto valid_steps = valid.unsqueeze(2);
     const auto has_prev = w.has_prev.unsqueeze(1);
@@ -193,7 +188,8 @@ ActorTerms actor_terms(Mlp& actor, const WindowBatch& w, const Ar1Precisions& pr
     // sequences
     //   x_now  = ā − Ā(s̄; θ) − η̄,   x_then = ā − Ā − μ̄,   zero past the window's end.
     ActorTerms t;
-    t.mean_now = actor->forward(w.obs.reshape({batch * tau, -1})).reshape({batch, tau, d});
+    t.mean_now = actor->forward(w.obs.reshape({batch * window_length, -1}))
+                     .reshape({batch, window_length, d});
     const auto x_now = (w.action - t.mean_now - alpha_pow * xi_prev_now.unsqueeze(1)) * valid_steps;
     const auto x_then = (w.action - w.mean - alpha_pow * xi_prev_then.unsqueeze(1)) * valid_steps;
 
@@ -214,12 +210,13 @@ ActorTerms actor_terms(Mlp& actor, const WindowBatch& w, const Ar1Precisions& pr
 
 // The critic's half: V(s_i; ν) and the bootstrap values V(s_{i+n}).
 CriticTerms critic_terms(Mlp& critic, const WindowBatch& w) {
-    const int64_t batch = w.obs.size(0), tau = w.obs.size(1);
+    const int64_t batch = w.obs.size(0), window_length = w.obs.size(1);
     CriticTerms t;
     t.value_start = critic->forward(w.obs.select(1, 0)).squeeze(1);  // V(s_i; ν)
     torch::NoGradGuard no_grad;
     // V(s_{i+n}) = 0 when s_{i+n} is terminal; a truncated window bootstraps its true final obs.
-    t.value_next = critic->forward(w.next_obs.reshape({batch * tau, -1})).reshape({batch, tau});
+    t.value_next = critic->forward(w.next_obs.reshape({batch * window_length, -1}))
+                       .reshape({batch, window_length});
     t.value_next = t.value_next * (1.0 - w.terminated);
     return t;
 }
@@ -230,15 +227,17 @@ torch::Tensor soft_truncated_ratios(const ActorTerms& a, double b) {
 }
 
 torch::Tensor discounted_returns(const WindowBatch& w, const LossConstants& c) {
-    const int64_t tau = w.obs.size(1);
-    const auto gamma_pow = torch::pow(c.gamma, torch::arange(tau, w.obs.options()));  // γ^k
+    const int64_t window_length = w.obs.size(1);
+    const auto gamma_pow =
+        torch::pow(c.gamma, torch::arange(window_length, w.obs.options()));  // γ^k
     return torch::cumsum(w.reward * (w.valid * c.reward_scale) * gamma_pow, 1);
 }
 
 AceracLosses combine_terms(const ActorTerms& a, const CriticTerms& v, const WindowBatch& w,
                            const LossConstants& c) {
-    const int64_t tau = w.obs.size(1);
-    const auto gamma_pow = torch::pow(c.gamma, torch::arange(tau + 1, w.obs.options()));  // γ^k
+    const int64_t window_length = w.obs.size(1);
+    const auto gamma_pow =
+        torch::pow(c.gamma, torch::arange(window_length + 1, w.obs.options()));  // γ^k
     const auto valid = w.valid;
     const auto length = valid.sum(1);  // L
 
@@ -309,28 +308,24 @@ Metrics AceracAgent::gradient_step() {
     // update thread, both run here in turn; the numbers are the same).
     ActorTerms actor_half;
     CriticTerms critic_half;
-    update_pool_->parallel_for(2, [&](int half) {
-        if (half == 0) {
-            actor_half = actor_terms(actor_, batch, precisions_, constants);
-        } else {
-            critic_half = critic_terms(critic_, batch);
-        }
-    });
+    update_pool_->in_parallel(
+        [&] { actor_half = actor_terms(actor_, batch, precisions_, constants); },
+        [&] { critic_half = critic_terms(critic_, batch); });
     AceracLosses losses = combine_terms(actor_half, critic_half, batch, constants);
     torch::Tensor actor_grad, critic_grad;
-    update_pool_->parallel_for(2, [&](int half) {
-        if (half == 0) {
+    update_pool_->in_parallel(
+        [&] {
             actor_optimizer_->zero_grad();
             losses.actor.backward();
             actor_grad = gradient_norm(actor_->parameters());
             actor_optimizer_->step();
-        } else {
+        },
+        [&] {
             critic_optimizer_->zero_grad();
             losses.critic.backward();
             critic_grad = gradient_norm(critic_->parameters());
             critic_optimizer_->step();
-        }
-    });
+        });
 
     // Metrics over the valid prefixes only, read with one synchronisation.
     torch::NoGradGuard no_grad;
@@ -369,36 +364,29 @@ Metrics AceracAgent::noise_value_gradient_step(const WindowBatch& batch,
     ActorTerms actor_half;
     NoiseValueBootstrap bootstrap;
     NoiseValueCriticTerms critic_half;
-    update_pool_->parallel_for(2, [&](int half) {
-        if (half == 0) {
+    update_pool_->in_parallel(
+        [&] {
             actor_half = actor_terms(actor_, batch, precisions_, constants);
             bootstrap = noise_value_bootstrap(actor_, critic_, actor_half, batch, constants.alpha);
-        } else {
-            critic_half = noise_value_critic_terms(actor_, critic_, batch, constants.alpha);
-        }
-    });
+        },
+        [&] { critic_half = noise_value_critic_terms(actor_, critic_, batch, constants.alpha); });
     NoiseValueLosses losses =
         combine_noise_value_terms(actor_half, bootstrap, critic_half, batch, constants);
     torch::Tensor actor_grad, critic_grad;
     const auto actor_params = actor_->parameters();
-    update_pool_->parallel_for(2, [&](int half) {
-        if (half == 0) {
+    update_pool_->in_parallel(
+        [&] {
             actor_optimizer_->zero_grad();
             losses.actor.backward({}, c10::nullopt, false, at::TensorList(actor_params));
             actor_grad = gradient_norm(actor_params);
-        } else {
+        },
+        [&] {
             critic_optimizer_->zero_grad();
             losses.critic.backward();
             critic_grad = gradient_norm(critic_->parameters());
-        }
-    });
-    update_pool_->parallel_for(2, [&](int half) {
-        if (half == 0) {
-            actor_optimizer_->step();
-        } else {
-            critic_optimizer_->step();
-        }
-    });
+        });
+    update_pool_->in_parallel([&] { actor_optimizer_->step(); },
+                              [&] { critic_optimizer_->step(); });
 
     // Metrics of the one full-window term per window, read with one synchronisation.
     torch::NoGradGuard no_grad;

@@ -6,19 +6,20 @@
 
 namespace acerac::algorithm {
 
-Windows WindowSampler::sample(const ReplayStorage& storage, int64_t batch_size, int64_t tau,
-                              torch::Generator& generator) {
+Windows WindowSampler::sample(const ReplayStorage& storage, int64_t batch_size,
+                              int64_t window_length, torch::Generator& generator) {
     if (storage.size() == 0) throw std::logic_error("sampling windows from an empty replay");
     // i uniform over the stored instants of every env column (docs/acerac.md#replay-windows).
     auto flat = torch::randint(storage.transitions(), {batch_size}, generator,
                                torch::TensorOptions().dtype(torch::kInt64));
     return windows_at(storage, torch::div(flat, storage.num_envs(), "floor"),
-                      torch::remainder(flat, storage.num_envs()), tau);
+                      torch::remainder(flat, storage.num_envs()), window_length);
 }
 
 Windows WindowSampler::windows_at(const ReplayStorage& storage, const torch::Tensor& start_rows,
-                                  const torch::Tensor& envs, int64_t tau) {
-    if (tau < 1) throw std::invalid_argument("window sampler: tau must be >= 1");
+                                  const torch::Tensor& envs, int64_t window_length) {
+    if (window_length < 1)
+        throw std::invalid_argument("window sampler: window_length must be >= 1");
     const int64_t batch = start_rows.numel();
     const int64_t capacity = storage.capacity(), size = storage.size();
     const int64_t num_envs = storage.num_envs();
@@ -43,7 +44,7 @@ Windows WindowSampler::windows_at(const ReplayStorage& storage, const torch::Ten
     auto i64 = torch::TensorOptions().dtype(torch::kInt64);
     Windows w;
     w.env = envs.to(torch::kInt64).contiguous().clone();
-    w.rows = torch::empty({batch, tau}, i64);
+    w.rows = torch::empty({batch, window_length}, i64);
     w.prev_row = torch::empty({batch}, i64);
     w.length = torch::empty({batch}, i64);
     w.has_prev = torch::empty({batch}, torch::TensorOptions().dtype(torch::kBool));
@@ -70,10 +71,12 @@ Windows WindowSampler::windows_at(const ReplayStorage& storage, const torch::Ten
         const int64_t available = size - age;
         int64_t length = 1;
         // Cut after the first terminated or truncated step: windows never cross an episode end.
-        while (length < tau && length < available && !end_at((i + length - 1) % capacity, e)) {
+        while (length < window_length && length < available &&
+               !end_at((i + length - 1) % capacity, e)) {
             ++length;
         }
-        for (int64_t k = 0; k < tau; ++k) rows_p[b * tau + k] = (i + k) % capacity;
+        for (int64_t k = 0; k < window_length; ++k)
+            rows_p[b * window_length + k] = (i + k) % capacity;
         len_p[b] = length;
         prev_p[b] = (i - 1 + capacity) % capacity;
         // The predecessor belongs to the same episode iff s_i does not start one and row i-1 is
@@ -83,7 +86,7 @@ Windows WindowSampler::windows_at(const ReplayStorage& storage, const torch::Ten
         has_prev_p[b] =
             age > 0 && !start_p[i * num_envs + e] && !end_at((i - 1 + capacity) % capacity, e);
     }
-    w.valid = torch::arange(tau, i64).unsqueeze(0) < w.length.unsqueeze(1);
+    w.valid = torch::arange(window_length, i64).unsqueeze(0) < w.length.unsqueeze(1);
     return w;
 }
 

@@ -30,15 +30,15 @@ struct Windows {
 
 class WindowSampler {
   public:
-    // B windows of at most tau steps with starts uniform over every stored (row, env) pair,
+    // B windows of at most τ steps with starts uniform over every stored (row, env) pair,
     // drawn from generator (the agent's sampling stream).
-    static Windows sample(const ReplayStorage& storage, int64_t batch_size, int64_t tau,
+    static Windows sample(const ReplayStorage& storage, int64_t batch_size, int64_t window_length,
                           torch::Generator& generator);
 
     // The windows starting at the given rows/envs ([B] int64 each); what sample() uses after
     // drawing the starts. Throws std::invalid_argument for rows that are not stored.
     static Windows windows_at(const ReplayStorage& storage, const torch::Tensor& start_rows,
-                              const torch::Tensor& envs, int64_t tau);
+                              const torch::Tensor& envs, int64_t window_length);
 
     // field[rows, env] → [B, τ, ...shape] and field[prev_row, env] → [B, ...shape].
     static torch::Tensor gather(const ReplayStorage& storage, const std::string& name,

@@ -45,11 +45,7 @@ void AcerOptions::validate() const {
         bad_flag("bound_penalty", format_double(bound_penalty_), "must be >= 0");
     }
     require_positive_finite("reward_scale", reward_scale_);
-    if (hidden_.empty()) bad_flag("hidden", "empty", "needs at least one layer");
-    for (int64_t h : hidden_) require_at_least("hidden", h, 1);
-    if (activation_ != "relu" && activation_ != "tanh") {
-        bad_flag("activation", "'" + activation_ + "'", "must be relu or tanh");
-    }
+    option_checks::require_network(hidden_, activation_);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -118,8 +114,7 @@ AcerAgent::AcerAgent(const AgentContext& context, const AcerOptions& options)
     : OffPolicyAgent(context, option_checks::validated(options).off_policy(),
                      {{"log_prob", {}, torch::kFloat32}}),
       options_(options),
-      noise_(make_noise(options_.noise(), num_envs(), act_dim(), context.spec.control_dt,
-                        context.spec.max_episode_steps, exploration_rng())),
+      noise_(make_noise(options_.noise(), context, exploration_rng())),
       update_pool_(std::make_unique<ThreadPool>(std::min(context.update_threads, 2))) {
     actor_ = Mlp(mlp_options(obs_dim(), act_dim(), options_.hidden(), options_.activation()));
     critic_ = Mlp(mlp_options(obs_dim(), 1, options_.hidden(), options_.activation()));
@@ -179,17 +174,18 @@ AcerAgent::Targets AcerAgent::targets(const Trajectories& traj) {
             .field("next_obs")
             .index({traj.rows.gather(1, last.unsqueeze(1)).squeeze(1), traj.env});
     torch::Tensor weights, values, last_values;
-    update_pool_->parallel_for(2, [&](int half) {
-        torch::NoGradGuard worker_no_grad;  // grad mode is per thread
-        if (half == 0) {
+    update_pool_->in_parallel(
+        [&] {
+            torch::NoGradGuard worker_no_grad;  // grad mode is per thread
             torch::Tensor means = actor_->forward(flat_obs).reshape({B, m, act_dim()});
             weights =
                 truncated_weights(log_prob(means, actions) - old_log_prob, traj.mask, options_.b());
-        } else {
+        },
+        [&] {
+            torch::NoGradGuard worker_no_grad;
             values = critic_->forward(flat_obs).reshape({B, m});
             last_values = critic_->forward(last_next_obs);
-        }
-    });
+        });
     torch::Tensor next_values = torch::zeros_like(values);
     if (m > 1) next_values.narrow(1, 0, m - 1).copy_(values.narrow(1, 1, m - 1));
     next_values.scatter_(1, last.unsqueeze(1), last_values);
@@ -208,8 +204,8 @@ Metrics AcerAgent::gradient_step() {
     const torch::Tensor action0 = replay().field("action").index({start.row, start.env});
 
     torch::Tensor mean0, actor_loss, v0, critic_loss, actor_grad, critic_grad;
-    update_pool_->parallel_for(2, [&](int half) {
-        if (half == 0) {
+    update_pool_->in_parallel(
+        [&] {
             // Actor: -log pi(a_0|s_0) d + the bound penalty on A(s_0).
             mean0 = actor_->forward(obs0);
             actor_loss =
@@ -219,7 +215,8 @@ Metrics AcerAgent::gradient_step() {
             actor_loss.backward();
             actor_optimizer_->step();
             actor_grad = gradient_norm(actor_->parameters());
-        } else {
+        },
+        [&] {
             // Critic: -V(s_0) d, a semi-gradient step towards the weighted multi-step target.
             v0 = critic_->forward(obs0).squeeze(1);
             critic_loss = (-v0 * t.d).mean();
@@ -227,8 +224,7 @@ Metrics AcerAgent::gradient_step() {
             critic_loss.backward();
             critic_optimizer_->step();
             critic_grad = gradient_norm(critic_->parameters());
-        }
-    });
+        });
 
     TensorMetrics out;
     out.add("loss/actor", actor_loss);

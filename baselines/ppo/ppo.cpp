@@ -62,11 +62,7 @@ void PpoOptions::validate() const {
     }
     parse_advantage_norm(advantage_norm_);
     noise_.validate();
-    if (hidden_.empty()) bad_flag("hidden", "empty", "needs at least one layer");
-    for (int64_t h : hidden_) require_at_least("hidden", h, 1);
-    if (activation_ != "relu" && activation_ != "tanh") {
-        bad_flag("activation", "'" + activation_ + "'", "must be relu or tanh");
-    }
+    option_checks::require_network(hidden_, activation_);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -180,8 +176,7 @@ PpoAgent::PpoAgent(const AgentContext& context, const PpoOptions& options)
       state_log_std_(options_.log_std() == "state"),
       advantage_norm_(parse_advantage_norm(options_.advantage_norm())),
       kl_coeff_(options_.kl_coeff()),
-      noise_(make_noise(options_.noise(), num_envs(), act_dim(), context.spec.control_dt,
-                        context.spec.max_episode_steps, exploration_rng())) {
+      noise_(make_noise(options_.noise(), context, exploration_rng())) {
     // State-dependent: one output layer gives mean and log-std (both start near 0, normc 0.01).
     policy_ = Mlp(network(obs_dim(), state_log_std_ ? 2 * act_dim() : act_dim(), options_));
     value_ = Mlp(network(obs_dim(), 1, options_));

@@ -36,11 +36,7 @@ void SacOptions::validate() const {
     require_positive("reward_scale", reward_scale_);
     require_positive("init_alpha", init_alpha_);
     noise_.validate();
-    if (hidden_.empty()) bad_flag("hidden", "empty", "needs at least one layer");
-    for (int64_t h : hidden_) require_at_least("hidden", h, 1);
-    if (activation_ != "relu" && activation_ != "tanh") {
-        bad_flag("activation", "'" + activation_ + "'", "must be relu or tanh");
-    }
+    option_checks::require_network(hidden_, activation_);
     if (update_order_ != "critics-first" && update_order_ != "simultaneous") {
         bad_flag("update_order", "'" + update_order_ + "'",
                  "must be critics-first or simultaneous");
@@ -71,7 +67,7 @@ QNetworkImpl::QNetworkImpl(int obs_dim, int act_dim, const SacOptions& options)
     : mlp_(register_module("mlp", Mlp(network(obs_dim + act_dim, 1, options)))) {}
 
 torch::Tensor QNetworkImpl::forward(const torch::Tensor& obs, const torch::Tensor& action) {
-    return mlp_->forward(torch::cat({obs, action}, 1)).squeeze(1);
+    return q_value(mlp_, obs, action);
 }
 
 ActorImpl::ActorImpl(int obs_dim, int act_dim, const SacOptions& options)
@@ -124,14 +120,6 @@ torch::Tensor alpha_loss(const torch::Tensor& log_alpha, const torch::Tensor& lo
     return -(log_alpha * (log_prob + target_entropy).detach()).mean();
 }
 
-void soft_update(torch::nn::Module& target, const torch::nn::Module& online, double tau) {
-    torch::NoGradGuard no_grad;
-    auto t = target.parameters();
-    auto o = online.parameters();
-    if (t.size() != o.size()) throw std::logic_error("soft_update: different architectures");
-    for (size_t i = 0; i < t.size(); ++i) t[i].lerp_(o[i], tau);
-}
-
 // ---------------------------------------------------------------------------------------------
 // Agent: construction (make_agent seeds the initial weights from the agent's seed)
 // ---------------------------------------------------------------------------------------------
@@ -140,8 +128,7 @@ SacAgent::SacAgent(const AgentContext& context, const SacOptions& options)
     : OffPolicyAgent(context, option_checks::validated(options).off_policy()),
       options_(options),
       target_entropy_(options.target_entropy_per_dim() * context.spec.act_dim),
-      noise_(make_noise(options_.noise(), num_envs(), act_dim(), context.spec.control_dt,
-                        context.spec.max_episode_steps, exploration_rng())),
+      noise_(make_noise(options_.noise(), context, exploration_rng())),
       update_pool_(std::make_unique<ThreadPool>(
           options_.simultaneous() ? std::min(context.update_threads, 2) : 1)) {
     actor_ = Actor(obs_dim(), act_dim(), options_);
@@ -149,10 +136,8 @@ SacAgent::SacAgent(const AgentContext& context, const SacOptions& options)
     q2_ = QNetwork(obs_dim(), act_dim(), options_);
     q1_target_ = QNetwork(obs_dim(), act_dim(), options_);
     q2_target_ = QNetwork(obs_dim(), act_dim(), options_);
-    soft_update(*q1_target_, *q1_, 1.0);  // targets start equal to the online critics
-    soft_update(*q2_target_, *q2_, 1.0);
-    for (auto& p : q1_target_->parameters()) p.set_requires_grad(false);
-    for (auto& p : q2_target_->parameters()) p.set_requires_grad(false);
+    init_target(*q1_target_, *q1_);  // targets start equal to the online critics
+    init_target(*q2_target_, *q2_);
     log_alpha_ = torch::full({1}, std::log(options_.init_alpha())).set_requires_grad(true);
 
     const auto adam = torch::optim::AdamOptions(options_.lr());
@@ -177,10 +162,8 @@ torch::Tensor SacAgent::act(const torch::Tensor& obs, const torch::Tensor& episo
     torch::NoGradGuard no_grad;
     const torch::Tensor x = obs.to(torch::kFloat32);
     if (mode == ActMode::kDeterministic) return torch::tanh(actor_->forward(x).first);
-    if (options_.uniform_warmup() && warming_up()) {
-        // Uniform actions fill the buffer with broad coverage before the critics are trained.
-        return torch::rand({x.size(0), act_dim()}, exploration_rng(), torch::kFloat32) * 2.0 - 1.0;
-    }
+    // Uniform actions fill the buffer with broad coverage before the critics are trained.
+    if (options_.uniform_warmup() && warming_up()) return uniform_actions(x.size(0));
     auto [mean, log_std] = actor_->forward(x);
     // ε from the noise process (white by default: the same draws as randn from this stream).
     return squashed_gaussian_sample(mean, log_std, noise_->sample(episode_start)).action;
@@ -269,13 +252,7 @@ void SacAgent::actor_step(ActorResult& actor) {
 Metrics SacAgent::gradient_step() {
     const ReplayIndex index =
         UniformSampler::sample(replay(), off_policy_options().batch_size(), sampling_rng());
-    auto gather = [&](const char* name) { return UniformSampler::gather(replay(), name, index); };
-    Minibatch batch;
-    batch.obs = gather("obs");
-    batch.action = gather("action");
-    batch.reward = gather("reward");
-    batch.next_obs = gather("next_obs");
-    batch.terminated = gather("terminated").to(torch::kFloat32);
+    Minibatch batch{UniformSampler::transitions(replay(), index), {}, {}};
     // Both draws before any network runs, so the two halves never share the stream.
     const std::vector<int64_t> shape{batch.obs.size(0), act_dim()};
     batch.next_noise = torch::randn(shape, sampling_rng(), torch::kFloat32);
@@ -298,19 +275,19 @@ Metrics SacAgent::gradient_step() {
         std::promise<void> actor_backward_done;
         std::future<SquashedSample> next = next_drawn.get_future();
         std::shared_future<void> critics_free = actor_backward_done.get_future().share();
-        update_pool_->parallel_for(2, [&](int half) {
-            if (half == 0) {
+        update_pool_->in_parallel(
+            [&] {
                 // A throw before a signal breaks its promise, which wakes the critic half.
                 std::promise<SquashedSample> hand_over = std::move(next_drawn);
                 std::promise<void> signal = std::move(actor_backward_done);
                 hand_over.set_value(next_action(batch));
                 actor = actor_half(batch, alpha, [&] { signal.set_value(); });
-            } else {
+            },
+            [&] {
                 critic = critic_half(
                     batch, [&] { return critic_target(batch, next.get(), alpha); },
                     [&] { critics_free.get(); });
-            }
-        });
+            });
     }
 
     // Targets follow the online critics by Polyak averaging (this step counted from 1).

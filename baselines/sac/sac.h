@@ -129,9 +129,6 @@ torch::Tensor actor_loss(const torch::Tensor& log_prob, const torch::Tensor& q1,
 torch::Tensor alpha_loss(const torch::Tensor& log_alpha, const torch::Tensor& log_prob,
                          double target_entropy);
 
-// Polyak averaging target <- tau * online + (1 - tau) * target, parameter by parameter.
-void soft_update(torch::nn::Module& target, const torch::nn::Module& online, double tau);
-
 // Q(s, a) from one MLP over concat(s, a); output [B].
 class QNetworkImpl : public torch::nn::Module {
   public:
@@ -177,8 +174,7 @@ class SacAgent : public OffPolicyAgent {
 
   private:
     // One step's minibatch and the standard normal draws of its two reparameterised samples.
-    struct Minibatch {
-        torch::Tensor obs, action, reward, next_obs, terminated;
+    struct Minibatch : TransitionBatch {
         torch::Tensor next_noise;  // ε of a' ~ pi(.|s') in the target
         torch::Tensor pi_noise;    // ε of a ~ pi(.|s) in the actor's loss
     };

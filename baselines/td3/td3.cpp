@@ -32,11 +32,7 @@ void Td3Options::validate() const {
     noise_.validate();
     require_non_negative("target_noise_std", target_noise_std_);
     require_non_negative("target_noise_clip", target_noise_clip_);
-    if (hidden_.empty()) bad_flag("hidden", "empty", "needs at least one layer");
-    for (int64_t h : hidden_) require_at_least("hidden", h, 1);
-    if (activation_ != "relu" && activation_ != "tanh") {
-        bad_flag("activation", "'" + activation_ + "'", "must be relu or tanh");
-    }
+    option_checks::require_network(hidden_, activation_);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -48,15 +44,10 @@ torch::Tensor policy(Mlp& actor, const torch::Tensor& obs) {
     return torch::tanh(actor->forward(obs));
 }
 
-torch::Tensor q_value(Mlp& critic, const torch::Tensor& obs, const torch::Tensor& action) {
-    return critic->forward(torch::cat({obs, action}, 1)).squeeze(1);
-}
-
 Td3Agent::Td3Agent(const AgentContext& context, const Td3Options& options)
     : OffPolicyAgent(context, option_checks::validated(options).off_policy()),
       options_(options),
-      noise_(make_noise(options_.noise(), num_envs(), act_dim(), context.spec.control_dt,
-                        context.spec.max_episode_steps, exploration_rng())) {
+      noise_(make_noise(options_.noise(), context, exploration_rng())) {
     const int64_t in_q = obs_dim() + act_dim();
     auto net = [&](int64_t in, int64_t out) {
         return Mlp(mlp_options(in, out, options_.hidden(), options_.activation(), 0.0));
@@ -69,13 +60,9 @@ Td3Agent::Td3Agent(const AgentContext& context, const Td3Options& options)
     q2_target_ = net(in_q, 1);
     // Algorithm 1: the targets start as copies (theta' <- theta, phi' <- phi) and learn only by
     // Polyak averaging, so they need no gradients.
-    for (auto [online, target] : {std::pair{&actor_, &actor_target_}, std::pair{&q1_, &q1_target_},
-                                  std::pair{&q2_, &q2_target_}}) {
-        for (auto& p : (*online)->parameters()) online_params_.push_back(p);
-        for (auto& p : (*target)->parameters())
-            target_params_.push_back(p.set_requires_grad(false));
-    }
-    polyak_update(1.0);
+    init_target(*actor_target_, *actor_);
+    init_target(*q1_target_, *q1_);
+    init_target(*q2_target_, *q2_);
 
     const auto adam = torch::optim::AdamOptions(options_.lr());
     actor_optimizer_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), adam);
@@ -88,9 +75,9 @@ Td3Agent::Td3Agent(const AgentContext& context, const Td3Options& options)
 
 // theta' <- tau * theta + (1 - tau) * theta' for the actor and both critics (Algorithm 1).
 void Td3Agent::polyak_update(double tau) {
-    torch::NoGradGuard no_grad;
-    for (size_t i = 0; i < target_params_.size(); ++i)
-        target_params_[i].lerp_(online_params_[i], tau);
+    soft_update(*actor_target_, *actor_, tau);
+    soft_update(*q1_target_, *q1_, tau);
+    soft_update(*q2_target_, *q2_, tau);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -105,9 +92,7 @@ torch::Tensor Td3Agent::act(const torch::Tensor& obs, const torch::Tensor& episo
     torch::NoGradGuard no_grad;
     const torch::Tensor x = obs.to(torch::kFloat32);
     if (mode == ActMode::kDeterministic) return policy(actor_, x);
-    if (options_.uniform_warmup() && warming_up()) {
-        return torch::rand({x.size(0), act_dim()}, exploration_rng(), torch::kFloat32) * 2.0 - 1.0;
-    }
+    if (options_.uniform_warmup() && warming_up()) return uniform_actions(x.size(0));
     const torch::Tensor mean = policy(actor_, x);
     // White by default: the same draws as randn(0, σ²) from this stream.
     return (mean + noise_->sample(episode_start)).clamp(-1.0, 1.0);
@@ -149,13 +134,12 @@ torch::Tensor Td3Agent::critic_target(const torch::Tensor& reward, const torch::
 Metrics Td3Agent::gradient_step() {
     const ReplayIndex index =
         UniformSampler::sample(replay(), off_policy_options().batch_size(), sampling_rng());
-    auto gather = [&](const char* name) { return UniformSampler::gather(replay(), name, index); };
-    const torch::Tensor obs = gather("obs"), action = gather("action");
-    const torch::Tensor terminated = gather("terminated").to(torch::kFloat32);
+    const TransitionBatch batch = UniformSampler::transitions(replay(), index);
+    const torch::Tensor &obs = batch.obs, &action = batch.action;
 
     // Critics (Algorithm 1): minimise sum_i mean (y - Q_i(s, a))^2 against the one target y.
     const torch::Tensor y =
-        critic_target(gather("reward"), gather("next_obs"), terminated, sampling_rng());
+        critic_target(batch.reward, batch.next_obs, batch.terminated, sampling_rng());
     const torch::Tensor q1 = q_value(q1_, obs, action);
     const torch::Tensor critic_loss =
         (q1 - y).pow(2).mean() + (q_value(q2_, obs, action) - y).pow(2).mean();

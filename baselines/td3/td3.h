@@ -104,7 +104,6 @@ class Td3Agent : public OffPolicyAgent {
     Td3Options options_;
     Mlp actor_{nullptr}, actor_target_{nullptr};
     Mlp q1_{nullptr}, q2_{nullptr}, q1_target_{nullptr}, q2_target_{nullptr};
-    std::vector<torch::Tensor> online_params_, target_params_;  // paired for Polyak averaging
     std::unique_ptr<torch::optim::Adam> actor_optimizer_, critic_optimizer_;
     torch::Tensor last_actor_loss_;        // reported on the steps between policy updates
     torch::Tensor last_actor_grad_;        // its gradient norm, likewise
@@ -113,7 +112,5 @@ class Td3Agent : public OffPolicyAgent {
 
 // pi(s) = tanh(actor(s)): the deterministic policy in the normalised box.
 torch::Tensor policy(Mlp& actor, const torch::Tensor& obs);
-// Q(s, a) = critic(concat(s, a)), shape [B].
-torch::Tensor q_value(Mlp& critic, const torch::Tensor& obs, const torch::Tensor& action);
 
 }  // namespace acerac::td3

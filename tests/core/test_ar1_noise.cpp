@@ -102,12 +102,12 @@ TEST_CASE("closed-form precisions equal torch::linalg inverses for n = 1..8", "[
 
 TEST_CASE("prefix precisions are the zero-padded prefix inverses", "[ar1]") {
     const double a = 0.5;
-    const int64_t tau = 5;
-    auto p = acerac::ar1_prefix_precisions(tau, a);
-    REQUIRE(p.p0.sizes() == torch::IntArrayRef({tau, tau, tau}));
-    for (int64_t m = 1; m <= tau; ++m) {
-        auto expect0 = torch::zeros({tau, tau}, f64());
-        auto expect1 = torch::zeros({tau, tau}, f64());
+    const int64_t window_length = 5;
+    auto p = acerac::ar1_prefix_precisions(window_length, a);
+    REQUIRE(p.p0.sizes() == torch::IntArrayRef({window_length, window_length, window_length}));
+    for (int64_t m = 1; m <= window_length; ++m) {
+        auto expect0 = torch::zeros({window_length, window_length}, f64());
+        auto expect1 = torch::zeros({window_length, window_length}, f64());
         expect0.narrow(0, 0, m).narrow(1, 0, m).copy_(
             torch::linalg::inv(acerac::ar1_lambda0(m, a)));
         expect1.narrow(0, 0, m).narrow(1, 0, m).copy_(
@@ -123,15 +123,15 @@ TEST_CASE("log density ratios match full-covariance multivariate normal log-dens
     // linear-map construction, its Cholesky factor and the complete normal log-density.
     torch::manual_seed(7);
     const double a = 0.5, sigma = 0.4;
-    const int64_t tau = 4, d = 3, batch = 6;
-    auto prec = acerac::ar1_prefix_precisions(tau, a);
-    auto actions = torch::randn({batch, tau, d}, f64()) * 0.5;
-    auto mean_now = torch::randn({batch, tau, d}, f64()) * 0.3;
-    auto mean_then = torch::randn({batch, tau, d}, f64()) * 0.3;
+    const int64_t window_length = 4, d = 3, batch = 6;
+    auto prec = acerac::ar1_prefix_precisions(window_length, a);
+    auto actions = torch::randn({batch, window_length, d}, f64()) * 0.5;
+    auto mean_now = torch::randn({batch, window_length, d}, f64()) * 0.3;
+    auto mean_then = torch::randn({batch, window_length, d}, f64()) * 0.3;
     auto xi_now = torch::randn({batch, d}, f64()) * sigma;   // ξ̂_{i-1} under θ now
     auto xi_then = torch::randn({batch, d}, f64()) * sigma;  // ξ_{i-1} at acting time
     auto has_prev = torch::tensor({1, 0, 1, 0, 1, 1}, torch::kBool);
-    auto bvec = acerac::ar1_b(tau, a).view({1, tau, 1});
+    auto bvec = acerac::ar1_b(window_length, a).view({1, window_length, 1});
     auto hp = has_prev.to(torch::kFloat64).view({batch, 1, 1});
     auto x_now = actions - mean_now - bvec * xi_now.unsqueeze(1) * hp;
     auto x_then = actions - mean_then - bvec * xi_then.unsqueeze(1) * hp;
@@ -149,7 +149,7 @@ TEST_CASE("log density ratios match full-covariance multivariate normal log-dens
     };
     for (int64_t r = 0; r < batch; ++r) {
         const bool prev = has_prev[r].item<bool>();
-        for (int64_t n = 1; n <= tau; ++n) {
+        for (int64_t n = 1; n <= window_length; ++n) {
             auto g = prev ? conditional_map(n, a) : stationary_map(n, a);
             auto cov = torch::kron(g.mm(g.t()), torch::eye(d, f64()) * (sigma * sigma));
             auto bm = torch::kron(acerac::ar1_b(n, a).unsqueeze(1), torch::eye(d, f64()));
@@ -174,12 +174,12 @@ TEST_CASE("log density ratios match full-covariance multivariate normal log-dens
 TEST_CASE("quadratic forms equal the innovation sums", "[ar1]") {
     torch::manual_seed(3);
     const double a = 0.7, sigma = 0.5;
-    const int64_t tau = 5, d = 2;
-    auto y = torch::randn({2, tau, d}, f64());
-    auto prec = acerac::ar1_prefix_precisions(tau, a);
+    const int64_t window_length = 5, d = 2;
+    auto y = torch::randn({2, window_length, d}, f64());
+    auto prec = acerac::ar1_prefix_precisions(window_length, a);
     auto q0 = acerac::ar1_prefix_quadratic_forms(y, torch::tensor({false, false}), prec, sigma);
     auto q1 = acerac::ar1_prefix_quadratic_forms(y, torch::tensor({true, true}), prec, sigma);
-    for (int64_t n = 1; n <= tau; ++n) {
+    for (int64_t n = 1; n <= window_length; ++n) {
         double s0 = 0, s1 = 0;
         for (int64_t k = 0; k < n; ++k) {
             auto prev = k > 0 ? y[0][k - 1] : torch::zeros({d}, f64());

@@ -73,20 +73,20 @@ inline acerac::Mlp small_net(int64_t in, int64_t out) {
 
 // A hand-made minibatch: mixed lengths, predecessors, a termination, means slightly off the
 // current policy (so ratios ≠ 1) and inputs large enough for the bound penalty to act.
-inline WindowBatch random_batch(acerac::Mlp& actor, int64_t batch, int64_t tau, int64_t obs_dim,
-                                int64_t d, double sigma) {
+inline WindowBatch random_batch(acerac::Mlp& actor, int64_t batch, int64_t window_length,
+                                int64_t obs_dim, int64_t d, double sigma) {
     torch::NoGradGuard no_grad;
     WindowBatch w;
-    w.obs = torch::randn({batch, tau, obs_dim}, f64()) * 2.0;
-    w.next_obs = torch::randn({batch, tau, obs_dim}, f64()) * 2.0;
-    w.mean = actor->forward(w.obs.reshape({-1, obs_dim})).reshape({batch, tau, d}) +
-             0.1 * torch::randn({batch, tau, d}, f64());
-    w.action = w.mean + sigma * torch::randn({batch, tau, d}, f64());
-    w.reward = torch::randn({batch, tau}, f64());
+    w.obs = torch::randn({batch, window_length, obs_dim}, f64()) * 2.0;
+    w.next_obs = torch::randn({batch, window_length, obs_dim}, f64()) * 2.0;
+    w.mean = actor->forward(w.obs.reshape({-1, obs_dim})).reshape({batch, window_length, d}) +
+             0.1 * torch::randn({batch, window_length, d}, f64());
+    w.action = w.mean + sigma * torch::randn({batch, window_length, d}, f64());
+    w.reward = torch::randn({batch, window_length}, f64());
     const std::vector<int64_t> lengths = {3, 1, 2, 3, 2, 3, 1};
     const std::vector<double> prev = {1, 0, 1, 1, 0, 0, 1};
-    w.valid = torch::zeros({batch, tau}, f64());
-    w.terminated = torch::zeros({batch, tau}, f64());
+    w.valid = torch::zeros({batch, window_length}, f64());
+    w.terminated = torch::zeros({batch, window_length}, f64());
     for (int64_t r = 0; r < batch; ++r) w.valid[r].narrow(0, 0, lengths[r]).fill_(1.0);
     w.terminated[2][1] = 1.0;  // row 2 ends in a terminal state after its 2nd step
     w.terminated[6][0] = 1.0;

@@ -223,12 +223,12 @@ TEST_CASE("ACERAC noise: any Markov process with its alpha in the densities; col
 TEST_CASE("ACERAC TD, psi and both gradients match an independent full-covariance version",
           "[acerac][gradients]") {
     torch::manual_seed(42);
-    const int64_t batch = 7, tau = 3, obs_dim = 3, d = 2;
+    const int64_t batch = 7, window_length = 3, obs_dim = 3, d = 2;
     algo::LossConstants c{0.6, 0.5, 0.9, 2.0, 0.3};
     auto actor = small_net(obs_dim, d);
     auto critic = small_net(obs_dim, 1);
-    auto w = random_batch(actor, batch, tau, obs_dim, d, c.sigma);
-    auto precisions = acerac::ar1_prefix_precisions(tau, c.alpha);
+    auto w = random_batch(actor, batch, window_length, obs_dim, d, c.sigma);
+    auto precisions = acerac::ar1_prefix_precisions(window_length, c.alpha);
 
     auto losses = algo::acerac_losses(actor, critic, w, precisions, c);
     REQUIRE(losses.penalty.item<double>() > 0);  // the bound penalty is exercised

@@ -192,7 +192,7 @@ TEST_CASE("ACERAC critic option: value by default, noise-value accepted, anythin
 TEST_CASE("ACERAC noise-value: TD, psi and both gradients match an independent version",
           "[acerac][noise-value][gradients]") {
     torch::manual_seed(7);
-    const int64_t batch = 7, tau = 3, obs_dim = 3, d = 2;
+    const int64_t batch = 7, window_length = 3, obs_dim = 3, d = 2;
     algo::LossConstants c{0.6, 0.5, 0.9, 2.0, 0.3};
     c.reward_scale = 0.7;
     auto actor = small_net(obs_dim, d);
@@ -200,8 +200,8 @@ TEST_CASE("ACERAC noise-value: TD, psi and both gradients match an independent v
     // Rows: lengths {3, 1, 2, 3, 2, 3, 1}, predecessors {1, 0, 1, 1, 0, 0, 1}; row 2 ends in a
     // terminal state after 2 steps, row 6 after 1. Rows 2 and 6 are shorter than τ with a
     // predecessor: only the L-step precision gives the reference's density there.
-    auto w = random_batch(actor, batch, tau, obs_dim, d, c.sigma);
-    auto precisions = acerac::ar1_prefix_precisions(tau, c.alpha);
+    auto w = random_batch(actor, batch, window_length, obs_dim, d, c.sigma);
+    auto precisions = acerac::ar1_prefix_precisions(window_length, c.alpha);
 
     auto losses = algo::noise_value_losses(actor, critic, w, precisions, c);
     REQUIRE(losses.penalty.item<double>() > 0);  // the bound penalty is exercised

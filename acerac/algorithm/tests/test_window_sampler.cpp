@@ -84,15 +84,16 @@ struct Expected {
 
 // Brute force in time, not ring, coordinates: time t is stored iff total-capacity <= t < total.
 Expected reference(const std::vector<Step>& s, int64_t t, int64_t total, int64_t capacity,
-                   int64_t tau) {
+                   int64_t window_length) {
     const int64_t first_stored = std::max<int64_t>(0, total - capacity);
     int64_t length = 1;
-    while (length < tau && t + length < total && s[t + length - 1].end == End::kNone) ++length;
+    while (length < window_length && t + length < total && s[t + length - 1].end == End::kNone)
+        ++length;
     const bool has_prev = t - 1 >= first_stored && s[t - 1].episode == s[t].episode;
     return {length, has_prev};
 }
 
-void check_all_windows(int64_t capacity, int64_t total, int64_t tau) {
+void check_all_windows(int64_t capacity, int64_t total, int64_t window_length) {
     std::vector<std::vector<Step>> streams = {make_stream({5, 2, 1, 7}, total, 0),
                                               make_stream({3, 1, 4}, total, 1)};
     auto storage = fill(capacity, streams, total);
@@ -101,19 +102,20 @@ void check_all_windows(int64_t capacity, int64_t total, int64_t tau) {
     for (int64_t t = first_stored; t < total; ++t)
         for (int e = 0; e < 2; ++e)
             rows.push_back(t % capacity), envs.push_back(e), times.push_back(t);
-    Windows w = WindowSampler::windows_at(storage, torch::tensor(rows), torch::tensor(envs), tau);
+    Windows w =
+        WindowSampler::windows_at(storage, torch::tensor(rows), torch::tensor(envs), window_length);
     auto obs = WindowSampler::gather(storage, "obs", w).squeeze(2);
     auto prev_obs = WindowSampler::gather_prev(storage, "obs", w).squeeze(1);
     for (size_t b = 0; b < rows.size(); ++b) {
         const int e = static_cast<int>(envs[b]);
         const int64_t t = times[b];
-        const Expected x = reference(streams[e], t, total, capacity, tau);
-        INFO("capacity " << capacity << " total " << total << " tau " << tau << " t " << t
-                         << " env " << e);
+        const Expected x = reference(streams[e], t, total, capacity, window_length);
+        INFO("capacity " << capacity << " total " << total << " window_length " << window_length
+                         << " t " << t << " env " << e);
         REQUIRE(w.length[b].item<int64_t>() == x.length);
         REQUIRE(w.has_prev[b].item<bool>() == x.has_prev);
         REQUIRE(w.env[b].item<int64_t>() == e);
-        for (int64_t k = 0; k < tau; ++k) {
+        for (int64_t k = 0; k < window_length; ++k) {
             CHECK(w.valid[b][k].item<bool>() == (k < x.length));
             if (k >= x.length) continue;
             // Position k is time t + k of the same env and the same episode.
@@ -127,11 +129,11 @@ void check_all_windows(int64_t capacity, int64_t total, int64_t tau) {
 }  // namespace
 
 TEST_CASE("windows match a brute-force episode walk (not full, full, wrapped)", "[window]") {
-    for (int64_t tau : {1, 2, 4, 6}) {
-        check_all_windows(/*capacity=*/50, /*total=*/23, tau);  // not full yet
-        check_all_windows(/*capacity=*/23, /*total=*/23, tau);  // exactly full
-        check_all_windows(/*capacity=*/7, /*total=*/31, tau);   // wrapped several times
-        check_all_windows(/*capacity=*/9, /*total=*/13, tau);   // wrapped once
+    for (int64_t window_length : {1, 2, 4, 6}) {
+        check_all_windows(/*capacity=*/50, /*total=*/23, window_length);  // not full yet
+        check_all_windows(/*capacity=*/23, /*total=*/23, window_length);  // exactly full
+        check_all_windows(/*capacity=*/7, /*total=*/31, window_length);   // wrapped several times
+        check_all_windows(/*capacity=*/9, /*total=*/13, window_length);   // wrapped once
     }
 }
 

@@ -183,4 +183,21 @@ torch::Tensor MlpImpl::forward(torch::Tensor x) {
     return layers_.back()->forward(x);
 }
 
+torch::Tensor q_value(Mlp& critic, const torch::Tensor& obs, const torch::Tensor& action) {
+    return critic->forward(torch::cat({obs, action}, 1)).squeeze(1);
+}
+
+void soft_update(torch::nn::Module& target, const torch::nn::Module& online, double tau) {
+    torch::NoGradGuard no_grad;
+    auto t = target.parameters();
+    auto o = online.parameters();
+    if (t.size() != o.size()) throw std::logic_error("soft_update: different architectures");
+    for (size_t i = 0; i < t.size(); ++i) t[i].lerp_(o[i], tau);
+}
+
+void init_target(torch::nn::Module& target, const torch::nn::Module& online) {
+    soft_update(target, online, 1.0);
+    for (auto& p : target.parameters()) p.set_requires_grad(false);
+}
+
 }  // namespace acerac

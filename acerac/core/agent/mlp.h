@@ -51,4 +51,13 @@ TORCH_MODULE(Mlp);
 // each way.
 torch::Tensor fused_bias_tanh(const torch::Tensor& x, const torch::Tensor& bias);
 
+// Q(s, a) of a critic MLP over concat(s, a) (SAC's and TD3's critics): shape [B].
+torch::Tensor q_value(Mlp& critic, const torch::Tensor& obs, const torch::Tensor& action);
+
+// Polyak averaging of a target network, target <- tau * online + (1 - tau) * target, parameter by
+// parameter (SAC's and TD3's targets). Throws std::logic_error for networks of other layouts.
+void soft_update(torch::nn::Module& target, const torch::nn::Module& online, double tau);
+// Makes `target` a copy of `online` that learns only by soft_update (no gradients).
+void init_target(torch::nn::Module& target, const torch::nn::Module& online);
+
 }  // namespace acerac

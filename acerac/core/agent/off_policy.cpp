@@ -69,4 +69,8 @@ void OffPolicyAgent::buffer_state(StateArchive& state) {
     state.counter("counters/gradient_steps", gradient_steps_done_);
 }
 
+torch::Tensor OffPolicyAgent::uniform_actions(int64_t n) {
+    return torch::rand({n, act_dim()}, exploration_rng(), torch::kFloat32) * 2.0 - 1.0;
+}
+
 }  // namespace acerac

@@ -63,6 +63,9 @@ class OffPolicyAgent : public LearningAgent {
 
     // True until learning starts: agents may act uniformly at random then (warm-up).
     bool warming_up() const { return env_steps() < options_.learning_starts(); }
+    // n actions uniform on [-1, 1]^act_dim from the exploration stream: the warm-up actions
+    // (SB3 samples the action space until learning starts).
+    torch::Tensor uniform_actions(int64_t n);
     const OffPolicyOptions& off_policy_options() const { return options_; }
 
   private:

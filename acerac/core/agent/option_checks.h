@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "acerac/core/base/strings.h"
 
@@ -32,6 +33,14 @@ inline void require_at_least(const char* name, int64_t v, int64_t min) {
 }
 inline void require_at_most(const char* name, int64_t v, int64_t max) {
     if (v > max) bad_flag(name, std::to_string(v), "must be <= " + std::to_string(max));
+}
+// A network's --hidden sizes (one layer at least, each >= 1) and --activation (relu or tanh).
+inline void require_network(const std::vector<int64_t>& hidden, const std::string& activation) {
+    if (hidden.empty()) bad_flag("hidden", "empty", "needs at least one layer");
+    for (int64_t h : hidden) require_at_least("hidden", h, 1);
+    if (activation != "relu" && activation != "tanh") {
+        bad_flag("activation", "'" + activation + "'", "must be relu or tanh");
+    }
 }
 
 // The options, validated: for an agent constructor's initialiser list, so a bad value is

@@ -126,4 +126,15 @@ torch::Tensor UniformSampler::gather(const ReplayStorage& storage, const std::st
     return f.index({index.row, index.env});
 }
 
+TransitionBatch UniformSampler::transitions(const ReplayStorage& storage,
+                                            const ReplayIndex& index) {
+    TransitionBatch batch;
+    batch.obs = gather(storage, "obs", index);
+    batch.action = gather(storage, "action", index);
+    batch.reward = gather(storage, "reward", index);
+    batch.next_obs = gather(storage, "next_obs", index);
+    batch.terminated = gather(storage, "terminated", index).to(torch::kFloat32);
+    return batch;
+}
+
 }  // namespace acerac

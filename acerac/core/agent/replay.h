@@ -68,13 +68,25 @@ struct ReplayIndex {
 
 // Uniform transitions over everything stored (SAC, TD3, ACER starting points). The generator is
 // the agent's sampling stream.
+// The transition fields of B sampled rows (docs/glossary.md#episode-flags): what a one-step
+// off-policy loss reads. `terminated` is float 0/1, ready for (1 - terminated) in a target.
+struct TransitionBatch {
+    torch::Tensor obs;         // [B, obs_dim]
+    torch::Tensor action;      // [B, act_dim], as the agent returned it
+    torch::Tensor reward;      // [B]
+    torch::Tensor next_obs;    // [B, obs_dim], the true final observation at episode ends
+    torch::Tensor terminated;  // [B] float32
+};
+
 class UniformSampler {
   public:
     static ReplayIndex sample(const ReplayStorage& storage, int64_t batch_size,
                               torch::Generator& generator);
-    // field[row, env] for each sampled pair → [B, ...shape].
+    // field[row, env] for each sampled pair → [B, ...shape] (an extra field by its name).
     static torch::Tensor gather(const ReplayStorage& storage, const std::string& name,
                                 const ReplayIndex& index);
+    // The transition fields of the sampled pairs.
+    static TransitionBatch transitions(const ReplayStorage& storage, const ReplayIndex& index);
 };
 
 }  // namespace acerac

@@ -125,4 +125,9 @@ void ThreadPool::worker_loop(int worker) {
     }
 }
 
+void ThreadPool::in_parallel(const std::function<void()>& first,
+                             const std::function<void()>& second) {
+    parallel_for(2, [&](int half) { half == 0 ? first() : second(); });
+}
+
 }  // namespace acerac

@@ -26,6 +26,10 @@ class ThreadPool {
     // calling thread taking the first block. Returns when all calls have returned; rethrows the
     // first exception thrown by fn.
     void parallel_for(int n, const std::function<void(int)>& fn);
+    // first() and second() as two items of parallel_for: on two threads when the pool has two
+    // (first on the calling thread), one after the other otherwise. For an update's independent
+    // halves (actor and critic), which must give the same results either way.
+    void in_parallel(const std::function<void()>& first, const std::function<void()>& second);
 
   private:
     void worker_loop(int worker);

@@ -99,10 +99,11 @@ torch::Tensor ar1_bmatrix(int64_t n, double alpha, int64_t d) {
     return torch::kron(ar1_b(n, alpha).unsqueeze(1), torch::eye(d, f64()));
 }
 
-Ar1Precisions ar1_prefix_precisions(int64_t tau, double alpha) {
-    check_window(tau, alpha);
-    Ar1Precisions p{torch::zeros({tau, tau, tau}, f64()), torch::zeros({tau, tau, tau}, f64())};
-    for (int64_t m = 1; m <= tau; ++m) {
+Ar1Precisions ar1_prefix_precisions(int64_t window_length, double alpha) {
+    check_window(window_length, alpha);
+    Ar1Precisions p{torch::zeros({window_length, window_length, window_length}, f64()),
+                    torch::zeros({window_length, window_length, window_length}, f64())};
+    for (int64_t m = 1; m <= window_length; ++m) {
         p.p0[m - 1].narrow(0, 0, m).narrow(1, 0, m).copy_(ar1_lambda0_inverse(m, alpha));
         p.p1[m - 1].narrow(0, 0, m).narrow(1, 0, m).copy_(ar1_lambda1_inverse(m, alpha));
     }
@@ -111,17 +112,19 @@ Ar1Precisions ar1_prefix_precisions(int64_t tau, double alpha) {
 
 torch::Tensor ar1_prefix_quadratic_forms(const torch::Tensor& x, const torch::Tensor& has_prev,
                                          const Ar1Precisions& precisions, double sigma) {
-    const int64_t batch = x.size(0), tau = x.size(1);
-    if (precisions.p0.size(0) != tau) {
-        throw std::invalid_argument("quadratic forms: window length " + std::to_string(tau) +
-                                    " but precisions for tau " +
-                                    std::to_string(precisions.p0.size(0)));
+    const int64_t batch = x.size(0), window_length = x.size(1);
+    if (precisions.p0.size(0) != window_length) {
+        throw std::invalid_argument(
+            "quadratic forms: window length " + std::to_string(window_length) +
+            " but precisions for window length " + std::to_string(precisions.p0.size(0)));
     }
     // Δ[b,k,l] = ⟨x_k, x_l⟩, then q[b,m] = Σ_kl P_m[k,l] Δ[b,k,l]
     // (docs/acerac.md#all-prefixes-at-once).
-    auto gram = torch::bmm(x, x.transpose(1, 2)).reshape({batch, tau * tau});
-    auto p0 = precisions.p0.to(x.scalar_type()).reshape({tau, tau * tau});
-    auto p1 = precisions.p1.to(x.scalar_type()).reshape({tau, tau * tau});
+    auto gram = torch::bmm(x, x.transpose(1, 2)).reshape({batch, window_length * window_length});
+    auto p0 =
+        precisions.p0.to(x.scalar_type()).reshape({window_length, window_length * window_length});
+    auto p1 =
+        precisions.p1.to(x.scalar_type()).reshape({window_length, window_length * window_length});
     auto q0 = torch::mm(gram, p0.t());
     auto q1 = torch::mm(gram, p1.t());
     auto prev = has_prev.to(torch::kBool).reshape({batch, 1});

@@ -46,7 +46,7 @@ struct Ar1Precisions {
     torch::Tensor p0;  // no predecessor: the window starts its episode (Ω0)
     torch::Tensor p1;  // predecessor known: conditional on ξ_{t-1} (Ω1)
 };
-Ar1Precisions ar1_prefix_precisions(int64_t tau, double alpha);
+Ar1Precisions ar1_prefix_precisions(int64_t window_length, double alpha);
 
 // Quadratic forms xᵀ (Ω^m)⁻¹ x for all prefixes m = 1..τ at once.
 //   x: [B, τ, d] centred noise estimates (positions past the window's end must be zero or unused).

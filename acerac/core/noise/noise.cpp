@@ -177,4 +177,10 @@ std::unique_ptr<NoiseProcess> make_noise(const NoiseOptions& options, int num_en
                                           reset, name);
 }
 
+std::unique_ptr<NoiseProcess> make_noise(const NoiseOptions& options, const AgentContext& context,
+                                         torch::Generator generator) {
+    return make_noise(options, context.num_envs, context.spec.act_dim, context.spec.control_dt,
+                      context.spec.max_episode_steps, std::move(generator));
+}
+
 }  // namespace acerac

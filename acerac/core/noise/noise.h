@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 
+#include "acerac/core/agent/agent.h"
 #include "acerac/core/agent/options.h"
 #include "acerac/core/archive/state_archive.h"
 #include "acerac/core/archive/tensor_archive.h"
@@ -154,6 +155,10 @@ bool is_markov_noise(const std::string& name);
 // with one line for bad names or values.
 std::unique_ptr<NoiseProcess> make_noise(const NoiseOptions& options, int num_envs, int64_t dim,
                                          double control_dt, int64_t episode_length,
+                                         torch::Generator generator);
+// An agent's exploration noise: one process per training env of `context`, over its action
+// dimensions, with its control step and time limit; generator: the agent's exploration stream.
+std::unique_ptr<NoiseProcess> make_noise(const NoiseOptions& options, const AgentContext& context,
                                          torch::Generator generator);
 
 }  // namespace acerac
