@@ -62,10 +62,11 @@ acerac_add_core_library(noise TORCH
     SOURCES core/noise/ar1.cpp core/noise/colored.cpp core/noise/noise.cpp PUBLIC acerac::agent)
 # The training run: trainer and its parts, run files and lock, time scale, smoothness, threads.
 acerac_add_core_library(run TORCH
-    SOURCES core/run/checkpoint.cpp core/run/compute_threads.cpp core/run/episode_tracker.cpp
-            core/run/evaluation.cpp core/run/finite_checks.cpp core/run/progress_line.cpp
-            core/run/run_files.cpp core/run/run_lock.cpp core/run/run_writers.cpp
-            core/run/smoothness.cpp core/run/time_scale.cpp core/run/trainer.cpp
+    SOURCES core/run/checkpoint.cpp core/run/compute_threads.cpp core/run/config_writer.cpp
+            core/run/episode_tracker.cpp core/run/evaluation.cpp core/run/finite_checks.cpp
+            core/run/progress_line.cpp core/run/run_files.cpp core/run/run_lock.cpp
+            core/run/run_setup.cpp core/run/run_writers.cpp core/run/smoothness.cpp
+            core/run/time_scale.cpp core/run/trainer.cpp
     PUBLIC acerac::agent PRIVATE ${CMAKE_DL_LIBS})
 
 # The whole core, for the program, the tests and plugins that want everything.

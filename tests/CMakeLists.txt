@@ -29,7 +29,11 @@ add_subdirectory(core)
 add_subdirectory(bullet)
 
 # Config files of every algorithm through the CLI's own reader and flag binding.
-acerac_add_test(test_configs SOURCES cli/test_configs.cpp LIBS acerac_cli_commands acerac::components)
+acerac_add_test(test_configs SOURCES cli/test_configs.cpp cli/test_run_setup.cpp
+    LIBS acerac_cli_commands acerac::components)
+# The run setup through the library against the real `acerac train --print-config`.
+add_dependencies(test_configs acerac)
+target_compile_definitions(test_configs PRIVATE ACERAC_CLI="$<TARGET_FILE:acerac>")
 
 # The command line end to end, and source formatting.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:acerac>)

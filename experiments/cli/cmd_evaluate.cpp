@@ -10,7 +10,7 @@
 #include "acerac/core/env/env_registry.h"
 #include "acerac/core/run/checkpoint.h"
 #include "acerac/core/run/evaluation.h"
-#include "acerac/core/run/time_scale.h"
+#include "acerac/core/run/run_setup.h"
 #include "acerac/core/run/trainer.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
@@ -102,8 +102,7 @@ void run_evaluate(const EvaluateArgs& args) {
     bind_options(&holder, options, *factory);
     apply_config(&holder, file, renamed_options(options, factory.get()), {"algo", "env"});
     const EnvEntry& env_entry = env_registry().get(env);
-    EnvOptions env_options;
-    env_options.time_scale = checked_time_scale(options.time_scale());
+    const EnvOptions env_options = run_env_options(options);
     // Episodes run kBatch at a time and their rows are printed as each batch ends, so memory
     // stays that of kBatch envs however many episodes are asked for.
     const int batch = static_cast<int>(std::min<int64_t>(args.episodes, kBatch));

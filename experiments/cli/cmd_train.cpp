@@ -23,6 +23,7 @@
 #include "acerac/core/run/compute_threads.h"
 #include "acerac/core/run/run_files.h"
 #include "acerac/core/run/run_lock.h"
+#include "acerac/core/run/run_setup.h"
 #include "acerac/core/run/time_scale.h"
 #include "acerac/core/run/trainer.h"
 #include "experiments/cli/commands.h"
@@ -43,7 +44,8 @@ struct TrainArgs {
     std::string algo;
     std::string env;
     std::string run_dir;
-    bool dry_run = false;  // --dry-run: validate and build, then stop before writing anything
+    bool dry_run = false;       // --dry-run: validate and build, then stop before writing anything
+    bool print_config = false;  // --print-config: --dry-run, then the resolved config.ini on stdout
     TrainOptions options;
     std::unique_ptr<AgentFactory> factory;
 };
@@ -53,6 +55,14 @@ std::string timestamp() {
     char buf[32];
     std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&t));
     return buf;
+}
+
+// The comment lines config.ini starts with.
+std::string config_header(const TrainArgs& args) {
+    return "# acerac train: the resolved configuration of this run.\n"
+           "# Repeat it with: acerac train --config config.ini --run-dir DIR\n"
+           "# Per-env defaults read: " +
+           (args.default_config.empty() ? std::string("none") : args.default_config) + "\n";
 }
 
 }  // namespace
@@ -70,15 +80,14 @@ namespace {
 // deterministic episode seeded as the evaluation's first, on a fresh env (results do not change;
 // a Bullet env's reset depends on its history, so it can differ slightly from the evaluated one).
 // A video that cannot be written is a warning: it must not end a long run.
-std::function<void(Agent&, int64_t, uint64_t)> filming(const TrainArgs& args,
+std::function<void(Agent&, int64_t, uint64_t)> filming(const RunSetup& setup,
                                                        const std::string& run_dir,
                                                        std::shared_ptr<spdlog::logger> logger) {
     const std::string videos = run_dir + "/videos";
     fs::create_directories(videos);
-    EnvOptions env_options;
-    env_options.time_scale = checked_time_scale(args.options.time_scale());
-    const std::string env = env_registry().get(args.env).name, algo = args.algo;
-    const int64_t every = args.options.record_every();
+    const EnvOptions env_options = setup.env_options();
+    const std::string env = setup.env(), algo = setup.algo();
+    const int64_t every = setup.options().record_every();
     return [=](Agent& agent, int64_t step, uint64_t seed) {
         if (step % every != 0) return;
         RecordingArgs recording;
@@ -107,34 +116,34 @@ std::string missing(const TrainArgs& args, const std::string& key) {
            " gives it" + note;
 }
 
-void run_train(TrainArgs& args, CLI::App* cmd) {
-    if (!args.resume.empty()) {
-        if (!args.config.empty())
-            throw std::invalid_argument("--resume and --config exclude each other");
-        // The run's config.ini already holds every value the set gave it.
-        if (!args.config_set.empty())
-            throw std::invalid_argument("--resume and --config-set exclude each other");
-        if (!fs::exists(args.resume + "/config.ini")) {
-            throw std::invalid_argument("--resume: '" + args.resume +
-                                        "' is not a run folder (no config.ini)");
-        }
-        if (fs::exists(args.resume + "/DONE")) {
-            std::fprintf(stderr, "%s: run already complete\n", args.resume.c_str());
-            return;
-        }
-        args.config = args.resume + "/config.ini";
+// --resume DIR: its config.ini becomes the config and its lock is taken, before any work; false
+// when the run is complete already.
+bool open_resume(TrainArgs& args, std::unique_ptr<RunLock>& lock) {
+    if (!args.config.empty())
+        throw std::invalid_argument("--resume and --config exclude each other");
+    // The run's config.ini already holds every value the set gave it.
+    if (!args.config_set.empty())
+        throw std::invalid_argument("--resume and --config-set exclude each other");
+    if (!fs::exists(args.resume + "/config.ini")) {
+        throw std::invalid_argument("--resume: '" + args.resume +
+                                    "' is not a run folder (no config.ini)");
     }
-    // One process per run folder (a lock held for the run's life), checked before any work.
-    std::unique_ptr<RunLock> lock;
-    if (!args.resume.empty()) {
-        lock = std::make_unique<RunLock>(args.resume);
-        check_resumable(args.resume);  // a bad checkpoint or CSV row: one line, before the run
+    if (fs::exists(args.resume + "/DONE")) {
+        std::fprintf(stderr, "%s: run already complete\n", args.resume.c_str());
+        return false;
     }
-    if (!args.run_dir.empty() && fs::exists(args.run_dir)) RunLock::require_unused(args.run_dir);
-    // Options given as flags, by field name ("eval_every"), before config files fill the rest.
-    const std::set<std::string> explicit_flags = explicit_fields(*cmd);
-    // Priority: command line > --config file > the algorithm's per-env defaults > built-ins.
-    std::map<std::string, std::string> sources;  // config key → the file that set it
+    args.config = args.resume + "/config.ini";
+    lock = std::make_unique<RunLock>(args.resume);
+    check_resumable(args.resume);  // a bad checkpoint or CSV row: one line, before the run
+    return true;
+}
+
+// The options from the command line, the --config file and the per-env defaults (in that
+// priority), resolved by the core's RunSetup. A bad value that came from a file names the file.
+RunSetup resolve(TrainArgs& args, CLI::App* cmd) {
+    RunSpec spec;
+    spec.explicit_fields = explicit_fields(*cmd);  // by field name, before config files fill in
+    std::map<std::string, std::string> sources;    // config key → the file that set it
     const auto renames = renamed_options(args.options, args.factory.get());
     if (!args.config.empty())
         apply_config(cmd, read_config_file(args.config), renames, {}, &sources);
@@ -142,21 +151,17 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
         apply_config(cmd, read_config_file(args.default_config), renames, {}, &sources);
     if (args.algo.empty()) throw std::invalid_argument(missing(args, "algo"));
     if (args.env.empty()) throw std::invalid_argument(missing(args, "env"));
-    const EnvEntry& env_entry = env_registry().get(args.env);  // throws for unknown names
-    args.algo = agent_registry().get(args.algo).name;          // throws: unknown algorithm
-    checked_time_scale(args.options.time_scale());  // before anything is multiplied by it
-    if (args.options.time_scale() > 1 && args.options.rescale_for_time_scale()) {
-        TimeScaleRescaler rescale(args.options.time_scale(), explicit_flags);
-        visit_options(args.options, rescale);
-        args.factory->visit(rescale);
-        // The written config holds the rescaled values: reading it back must not rescale again.
-        args.options.rescale_for_time_scale(false);
-    }
+    // Names and K first, so that their errors keep their own words.
+    env_registry().get(args.env);
+    agent_registry().get(args.algo);
+    checked_time_scale(args.options.time_scale());
+    spec.algo = args.algo;
+    spec.env = args.env;
+    spec.options = args.options;
+    spec.algorithm = std::move(args.factory);
     try {
-        args.options.validate();
-        args.factory->validate();
+        return RunSetup(std::move(spec));
     } catch (const std::invalid_argument& e) {
-        // Name the config file when the bad value came from one.
         std::string message = e.what();
         for (const auto& [key, file] : sources) {
             if (message.find("--" + key + " ") != std::string::npos) {
@@ -165,91 +170,69 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
         }
         throw;
     }
+}
 
-    EnvOptions env_options;
-    env_options.time_scale = checked_time_scale(args.options.time_scale());
-    // The probe env checks the env options before any file exists, and measures what each of
-    // the run's envs will take.
-    const double heap_before = heap_in_use_bytes();
-    auto probe = env_entry.make(env_options);
-    const double env_bytes = std::max(0.0, heap_in_use_bytes() - heap_before);
-    const int64_t envs = args.options.num_envs() + args.options.eval_episodes();
-    require_memory(static_cast<double>(envs) * env_bytes,
-                   "--num-envs " + std::to_string(args.options.num_envs()) + " (with " +
-                       std::to_string(args.options.eval_episodes()) + " evaluation envs)",
-                   std::to_string(envs) + " envs x " + format_bytes(env_bytes) + " measured");
-    AgentContext context{probe->spec(), static_cast<int>(args.options.num_envs()),
-                         static_cast<uint64_t>(args.options.seed()),
-                         static_cast<int>(args.options.update_threads())};
-    configure_compute_threads(context.update_threads);
-    torch::manual_seed(static_cast<uint64_t>(args.options.seed()));
-    auto agent = args.factory->make(context);
-    if (args.dry_run) {
-        std::fprintf(stderr, "dry run: %s on %s is valid (per-env defaults: %s)\n",
-                     args.algo.c_str(), env_entry.name.c_str(),
-                     args.default_config.empty() ? "none" : args.default_config.c_str());
-        return;
-    }
-
-    std::string run_dir = args.resume.empty() ? args.run_dir : args.resume;
+// A new run folder (refused when it holds anything but a stale lock), locked, with config.ini.
+std::string new_run_folder(const TrainArgs& args, RunSetup& setup, std::unique_ptr<RunLock>& lock) {
+    std::string run_dir = args.run_dir;
     if (run_dir.empty()) {
-        run_dir = "runs/" + env_entry.name + "_" + args.algo + "_seed" +
-                  std::to_string(args.options.seed()) + "_" + timestamp();
+        run_dir = "runs/" + setup.env() + "_" + setup.algo() + "_seed" +
+                  std::to_string(setup.options().seed()) + "_" + timestamp();
     }
-    if (args.resume.empty()) {
-        auto used = [&] {
-            for (const auto& entry : fs::directory_iterator(run_dir))
-                if (entry.path().filename() != kRunLockFile) return true;
-            return false;
-        };
-        auto refuse_used = [&] {
-            throw std::invalid_argument("--run-dir '" + run_dir +
-                                        "' exists and is not empty (continue it with --resume)");
-        };
-        if (fs::exists(run_dir) && used()) {
-            RunLock::require_unused(run_dir);
-            refuse_used();
-        }
-        fs::create_directories(run_dir);
-        lock = std::make_unique<RunLock>(run_dir);
-        // Another train may have started here between the check and the lock.
-        if (used()) refuse_used();
-        std::string config =
-            "# acerac train: the resolved configuration of this run.\n"
-            "# Repeat it with: acerac train --config config.ini --run-dir DIR\n"
-            "# Per-env defaults read: " +
-            (args.default_config.empty() ? std::string("none") : args.default_config) + "\n";
-        ConfigWriter writer(config);
-        std::string algo = args.algo, env = env_entry.name;
-        writer.field(FieldInfo{"algo", "algorithm", TimeMeaning::kNone, {}}, algo);
-        writer.field(FieldInfo{"env", "environment", TimeMeaning::kNone, {}}, env);
-        writer.section("training loop");
-        visit_options(args.options, writer);
-        writer.section("algorithm " + args.algo);
-        args.factory->visit(writer);
-        write_file_atomic(run_dir + "/config.ini", config);
+    auto used = [&] {
+        for (const auto& entry : fs::directory_iterator(run_dir))
+            if (entry.path().filename() != kRunLockFile) return true;
+        return false;
+    };
+    auto refuse_used = [&] {
+        throw std::invalid_argument("--run-dir '" + run_dir +
+                                    "' exists and is not empty (continue it with --resume)");
+    };
+    if (fs::exists(run_dir) && used()) {
+        RunLock::require_unused(run_dir);
+        refuse_used();
     }
+    fs::create_directories(run_dir);
+    lock = std::make_unique<RunLock>(run_dir);
+    // Another train may have started here between the check and the lock.
+    if (used()) refuse_used();
+    write_file_atomic(run_dir + "/config.ini", setup.config_ini(config_header(args)));
+    return run_dir;
+}
 
+std::shared_ptr<spdlog::logger> train_logger(const std::string& run_dir) {
     auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
     auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(run_dir + "/train.log");
     auto logger = std::make_shared<spdlog::logger>("train", spdlog::sinks_init_list{console, file});
     logger->set_pattern("[%Y-%m-%d %H:%M:%S] %v");
     // Every line reaches train.log at once: a killed run keeps its log up to the kill.
     logger->flush_on(spdlog::level::info);
+    return logger;
+}
 
-    TrainerSetup setup;
-    setup.options = args.options;
-    setup.algo = args.algo;
-    setup.env_name = env_entry.name;
-    setup.agent = std::move(agent);
-    setup.run_dir = run_dir;
-    setup.logger = logger;
-    setup.resume = !args.resume.empty();
-    setup.start_line = fmt::format("{} on {} (seed {}), {} steps → {}", args.algo, env_entry.name,
-                                   args.options.seed(), args.options.steps(), run_dir);
-    if (args.options.record_every() > 0) setup.after_evaluation = filming(args, run_dir, logger);
-    Trainer trainer(std::move(setup));
-    TrainResult result = trainer.run();
+void run_train(TrainArgs& args, CLI::App* cmd) {
+    std::unique_ptr<RunLock> lock;  // one process per run folder, for the run's life
+    if (!args.resume.empty() && !open_resume(args, lock)) return;  // complete already
+    if (!args.run_dir.empty() && fs::exists(args.run_dir)) RunLock::require_unused(args.run_dir);
+    RunSetup setup = resolve(args, cmd);
+    auto agent = setup.make_agent();
+    if (args.dry_run || args.print_config) {
+        std::fprintf(stderr, "dry run: %s on %s is valid (per-env defaults: %s)\n",
+                     setup.algo().c_str(), setup.env().c_str(),
+                     args.default_config.empty() ? "none" : args.default_config.c_str());
+        if (args.print_config) std::fputs(setup.config_ini(config_header(args)).c_str(), stdout);
+        return;
+    }
+    const std::string run_dir =
+        args.resume.empty() ? new_run_folder(args, setup, lock) : args.resume;
+    auto logger = train_logger(run_dir);
+    TrainerSetup trainer =
+        setup.trainer_setup(std::move(agent), run_dir, logger, !args.resume.empty());
+    trainer.start_line = fmt::format("{} on {} (seed {}), {} steps → {}", setup.algo(), setup.env(),
+                                     setup.options().seed(), setup.options().steps(), run_dir);
+    if (setup.options().record_every() > 0)
+        trainer.after_evaluation = filming(setup, run_dir, logger);
+    TrainResult result = Trainer(std::move(trainer)).run();
     if (result.interrupted) {
         exit_code() = 128 + 2;
         return;
@@ -360,6 +343,10 @@ void add_train_command(CLI::App& app, const std::string& algo_from_argv,
         ->configurable(false);
     cmd->add_flag("--dry-run", args->dry_run,
                   "check the options, env and algorithm, then exit without writing anything")
+        ->configurable(false);
+    cmd->add_flag("--print-config", args->print_config,
+                  "as --dry-run, then print the run's resolved config.ini (per-env defaults, "
+                  "--config, flags and --time-scale applied) on stdout")
         ->configurable(false);
     args->default_config = default_config_path(algo_from_argv, env_from_argv, config_set_from_argv);
     CliBinder train_binder(cmd, "Training loop");

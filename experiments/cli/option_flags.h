@@ -39,23 +39,6 @@ class CliBinder : public OptionVisitor {
 // --time-scale rescale keeps (TimeScaleRescaler), in train and rollout alike.
 std::set<std::string> explicit_fields(const CLI::App& cmd);
 
-// Writes the resolved options as `key = value` lines, each preceded by its help text and time
-// meaning; `acerac train --config` reads them back.
-class ConfigWriter : public OptionVisitor {
-  public:
-    explicit ConfigWriter(std::string& out) : out_(out) {}
-    void section(const std::string& title) { out_ += "\n# --- " + title + "\n"; }
-    void field(const FieldInfo& f, double& v) override;
-    void field(const FieldInfo& f, int64_t& v) override;
-    void field(const FieldInfo& f, bool& v) override;
-    void field(const FieldInfo& f, std::string& v) override;
-    void field(const FieldInfo& f, std::vector<int64_t>& v) override;
-
-  private:
-    void line(const FieldInfo& f, const std::string& value);
-    std::string& out_;
-};
-
 // Old option names (snake_case) → their current names, from the fields' declarations.
 class RenameCollector : public OptionVisitor {
   public:

@@ -13,6 +13,7 @@
 #include "acerac/core/run/episode_tracker.h"
 #include "acerac/core/run/finite_checks.h"
 #include "acerac/core/run/progress_line.h"
+#include "acerac/core/run/run_setup.h"
 #include "acerac/core/run/run_writers.h"
 #include "acerac/core/run/time_scale.h"
 
@@ -169,9 +170,7 @@ class TrainingRun {
     }
 
     std::unique_ptr<VecEnv> make_env(int64_t n) const {
-        EnvOptions env_options;
-        env_options.time_scale = checked_time_scale(o_.time_scale());
-        return make_vec_env(s_.env_name, env_options, static_cast<int>(n),
+        return make_vec_env(s_.env_name, run_env_options(o_), static_cast<int>(n),
                             static_cast<int>(o_.env_threads()));
     }
 
