@@ -99,7 +99,9 @@ awk -v a="$last_time" -v b="$next_time" 'BEGIN { exit !(b != "" && b + 0 >= a + 
     --learning-starts 1000 --batch-size 16 --hidden 16,16 --eval-every 100000 --eval-episodes 1 \
     --checkpoint-every 1000 --update-threads 1 --run-dir "$tmp/long" > /dev/null 2>&1 &
 pid=$!
-for _ in $(seq 1 600); do [ -f "$tmp/long/checkpoint.pt" ] && break; sleep 0.05; done
+# The checkpoint at step 1000 follows the first update (50,000 gradient steps): seconds alone, but
+# a loaded machine takes much longer, so wait up to 3 min for it.
+for _ in $(seq 1 3600); do [ -f "$tmp/long/checkpoint.pt" ] && break; sleep 0.05; done
 sleep 0.5; kill -TERM $pid; sent=$(date +%s%N)
 wait $pid; rc=$?
 took=$(awk -v a="$sent" -v b="$(date +%s%N)" 'BEGIN { printf "%.1f", (b - a) / 1e9 }')
