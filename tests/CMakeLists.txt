@@ -70,6 +70,8 @@ add_test(NAME smoke_bullet COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_smo
          $<TARGET_FILE:acerac>)
 # Python/shell tools: scripts/plot --published, scripts/report in a headless browser.
 add_test(NAME plot_published COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_plot_published.py)
+# scripts/plot never draws a blank figure, and reads a run, a sweep or loose run folders.
+add_test(NAME plot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_plot.py)
 add_test(NAME report_browser COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_report.py
          $<TARGET_FILE:acerac>)
 add_test(NAME compare_noise COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_compare_noise.py)
