@@ -36,6 +36,8 @@ PAGE_STATE_JS = """(async () => {
     images: [...document.images].map(i => ({complete: i.complete, width: i.naturalWidth,
                                             height: i.naturalHeight})),
     title: document.title,
+    // Wider than the window: the reader has to scroll the whole page sideways.
+    pageOverflow: document.documentElement.scrollWidth - document.documentElement.clientWidth,
     textLength: document.body ? document.body.innerText.length : 0,
   };
 })()"""

@@ -182,6 +182,24 @@ if len(sys.argv) > 1:
                          [(probe_duration(os.path.join(real, "videos", v)), 480, 360)
                           for v in filmed], "report of a filmed training run")
 
+# --- many runs with long labels: wide tables scroll in their own box, never the 1200-px page
+wide = os.path.join(tmp, "wide")
+for group in ("rllib", "defaults", "noise-value-critic", "finer-time-scale"):
+    for env in ("Hopper", "HalfCheetah", "Walker2D"):
+        for algo in ("acerac", "sac", "ppo", "td3"):
+            write_results(f"{wide}/{group}/{env}/{algo}/seed0", [10, 200, 400])
+res = subprocess.run([REPORT, wide], capture_output=True, text=True)
+check(res.returncode == 0, f"report of 48 nested runs {res.stderr.strip()}")
+page = headless_chromium.check_page(f"{wide}/report.html", chromium, width=1200)
+check(page["pageOverflow"] == 0 and not page["errors"],
+      f"1200-px window: the page does not scroll sideways ({page['pageOverflow']} px too wide)")
+# The same page without the tables' own scrolling is wider than the window: the check can fail.
+unboxed = f"{wide}/unboxed.html"
+with open(f"{wide}/report.html", encoding="utf-8") as f, open(unboxed, "w") as g:
+    g.write(f.read().replace("display:block;max-width:100%;overflow-x:auto", ""))
+over = headless_chromium.check_page(unboxed, chromium, width=1200)["pageOverflow"]
+check(over > 0, f"without the tables' own scrolling the page is {over} px too wide")
+
 # --- the checks can fail: a broken page and a blank page
 broken = os.path.join(tmp, "broken.html")
 with open(broken, "w") as f:
