@@ -54,17 +54,24 @@ void ActionHistory::push(const float* action) { push_values(action); }
 
 int text_scale(int width) { return width < 400 ? 1 : width / 240; }
 
+std::string status_first_line(const StatusText& s) {
+    std::string first = s.label;
+    if (s.episode >= 0)
+        first += (first.empty() ? "" : "  ") + std::string("EPISODE ") + std::to_string(s.episode);
+    return first;
+}
+
+std::string status_second_line(const StatusText& s) {
+    return "STEP " + std::to_string(s.step) + "  T " + fixed(s.time, 2) + " S  RETURN " +
+           fixed(s.episode_return, 1);
+}
+
 void draw_status(const ImageView& view, const StatusText& s) {
     const int scale = text_scale(view.width);
     const int line = (kGlyphHeight + 3) * scale;
     const Rgb8 white{250, 250, 250};
-    std::string first = s.label;
-    if (s.episode > 0)
-        first += (first.empty() ? "" : "  ") + std::string("EPISODE ") + std::to_string(s.episode);
-    const std::string second = "STEP " + std::to_string(s.step) + "  T " + fixed(s.time, 2) +
-                               " S  RETURN " + fixed(s.episode_return, 1);
-    draw_text(view, 2 * scale, 2 * scale, first, scale, white);
-    draw_text(view, 2 * scale, 2 * scale + line, second, scale, white);
+    draw_text(view, 2 * scale, 2 * scale, status_first_line(s), scale, white);
+    draw_text(view, 2 * scale, 2 * scale + line, status_second_line(s), scale, white);
 }
 
 void draw_action_strip(const ImageView& view, const ActionHistory& h, double seconds) {

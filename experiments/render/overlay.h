@@ -39,14 +39,16 @@ class ActionHistory {
 
 struct StatusText {
     std::string label;  // e.g. the env and policy
-    int episode = 0;    // 1-based
+    int episode = -1;   // numbered from 0, as rollout's and evaluate's CSV rows; -1: none yet
     int step = 0;       // steps taken in the episode
     double time = 0.0;  // simulated seconds in the episode
     double episode_return = 0.0;
 };
 
-// Two lines in the top-left corner of `view`.
+// Two lines in the top-left corner of `view`: these two texts.
 void draw_status(const ImageView& view, const StatusText& status);
+std::string status_first_line(const StatusText& status);   // label and episode
+std::string status_second_line(const StatusText& status);  // step, time and return
 
 // Fills `view` with the action strip; `seconds` is the time the full width spans.
 void draw_action_strip(const ImageView& view, const ActionHistory& history, double seconds);

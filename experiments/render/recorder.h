@@ -55,6 +55,8 @@ class Recorder {
     // After env.reset(): starts the overlay's episode and records the initial state. Throws
     // std::invalid_argument if the env cannot describe its scene.
     void begin_episode(const Env& env);
+    // What the overlay shows now (episode numbered from 0, as the CSVs number them).
+    const StatusText& status() const { return status_; }
     // After each env.step(): the agent's action in normalised units [-1, 1] and the reward.
     void after_step(const Env& env, const double* action, double reward);
     void after_step(const Env& env, const float* action, double reward);

@@ -553,3 +553,27 @@ TEST_CASE("PNG frames: one for the reset state and one every k steps", "[render]
     CHECK(files == 4);
     std::filesystem::remove_all(dir_template);
 }
+
+TEST_CASE("the overlay numbers episodes from 0 as the rollout and evaluate CSVs do", "[render]") {
+    char dir_template[] = "/tmp/acerac_render_test_XXXXXX";
+    REQUIRE(mkdtemp(dir_template));
+    envs::Pendulum pendulum;
+    render::RecordOptions options;
+    options.frame.width = 64;
+    options.frame.height = 48;
+    render::Recorder recorder(pendulum.spec(), std::string(dir_template) + "/frames",
+                              render::RecordFormat::kPngFrames, options);
+    render::StatusText none;
+    none.label = "PENDULUM";
+    CHECK(render::status_first_line(none) == "PENDULUM");  // no episode yet, no number
+    float obs[3];
+    for (int episode = 0; episode < 2; ++episode) {
+        pendulum.reset(episode, obs);
+        recorder.begin_episode(pendulum);
+        CHECK(recorder.status().episode == episode);
+        CHECK_THAT(render::status_first_line(recorder.status()),
+                   Catch::EndsWith("  EPISODE " + std::to_string(episode)));
+    }
+    recorder.finish();
+    std::filesystem::remove_all(dir_template);
+}
