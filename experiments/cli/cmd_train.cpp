@@ -2,7 +2,6 @@
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
-#include <torch/torch.h>
 
 #include <algorithm>
 #include <chrono>
@@ -16,11 +15,9 @@
 
 #include "acerac/core/agent/agent.h"
 #include "acerac/core/base/install_dirs.h"
-#include "acerac/core/base/memory_budget.h"
 #include "acerac/core/base/strings.h"
 #include "acerac/core/env/env_registry.h"
 #include "acerac/core/run/checkpoint.h"
-#include "acerac/core/run/compute_threads.h"
 #include "acerac/core/run/run_files.h"
 #include "acerac/core/run/run_lock.h"
 #include "acerac/core/run/run_setup.h"
