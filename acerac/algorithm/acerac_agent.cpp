@@ -19,47 +19,15 @@ namespace acerac::algorithm {
 
 // =================================== options ===================================
 
-namespace {
-
-[[noreturn]] void bad_option(const char* field, const std::string& value, const char* rule) {
-    throw std::invalid_argument("--" + kebab(field) + " must be " + rule + " (got " + value + ")");
-}
-
-void require(bool ok, const char* field, double value, const char* rule) {
-    if (!ok) bad_option(field, format_double(value), rule);
-}
-
-void require(bool ok, const char* field, int64_t value, const char* rule) {
-    if (!ok) bad_option(field, std::to_string(value), rule);
-}
-
-}  // namespace
-
-void AceracOptions::validate() const {
-    // Written as !(ok) tests so NaN fails every range check.
-    if (critic_ != "value" && critic_ != "noise-value") {
-        bad_option("critic", "'" + critic_ + "'", "value or noise-value");
-    }
-    noise_.validate();
+void AceracOptions::check() const {
     if (!is_markov_noise(noise_.noise())) {
         // docs/noise.md#acerac: the window densities condition on the previous sample only.
-        bad_option("noise", noise_.noise(),
-                   "white, ar1 or ou, a Markov process: ACERAC's exact window densities "
-                   "condition on the previous noise only, a pink/colored window depends on its "
-                   "whole FFT chunk");
+        option_checks::bad_flag(
+            "noise", noise_.noise(),
+            "must be white, ar1 or ou, a Markov process: ACERAC's exact window densities "
+            "condition on the previous noise only, a pink/colored window depends on its whole "
+            "FFT chunk");
     }
-    require(window_length_ >= 1, "window_length", window_length_, ">= 1");
-    require(b_ > 0.0 && std::isfinite(b_), "b", b_, "> 0 and finite");
-    require(actor_lr_ > 0.0 && std::isfinite(actor_lr_), "actor_lr", actor_lr_, "> 0");
-    require(critic_lr_ > 0.0 && std::isfinite(critic_lr_), "critic_lr", critic_lr_, "> 0");
-    off_policy_.validate();
-    require(gamma_ >= 0.0 && gamma_ <= 1.0, "gamma", gamma_, "in [0, 1]");
-    require(bound_penalty_ >= 0.0 && std::isfinite(bound_penalty_), "bound_penalty", bound_penalty_,
-            ">= 0");
-    require(adam_eps_ > 0.0 && std::isfinite(adam_eps_), "adam_eps", adam_eps_, "> 0");
-    require(reward_scale_ > 0.0 && std::isfinite(reward_scale_), "reward_scale", reward_scale_,
-            "> 0 and finite");
-    option_checks::require_network(hidden_, activation_);
 }
 
 // =================================== networks ===================================
@@ -83,7 +51,7 @@ Ar1Precisions budgeted_precisions(const AceracOptions& options, double alpha) {
 }
 
 Mlp make_mlp(int64_t in, int64_t out, const AceracOptions& options) {
-    return Mlp(mlp_options(in, out, options.hidden(), options.activation()));
+    return Mlp(mlp_options(in, out, options.network()));
 }
 
 }  // namespace

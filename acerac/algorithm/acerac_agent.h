@@ -30,65 +30,53 @@
 namespace acerac::algorithm {
 
 // Hyperparameters; defaults are the paper's Table 1 (docs/acerac.md#hyperparameters) unless
-// said otherwise. Per-env values
-// (Hopper σ, Walker2D step-sizes) live in acerac/algorithm/configs/<Env>.ini.
+// said otherwise. Per-env values (Hopper σ, Walker2D step-sizes) live in
+// acerac/algorithm/configs/<Env>.ini.
 struct AceracOptions {
-    // The critic: "value", V(s) and the mean over every window prefix (the paper's variant), or
-    // "noise-value", W(s, u) with one full-window term (the authors' later variant,
-    // docs/acerac.md#the-noise-value-critic-variant; its settings are configs/noise-value/).
-    TORCH_ARG(std::string, critic) = "value";
-    // The exploration noise: AR(1) with α 0.5 and σ 0.4, C = σ²I (Table 1); any Markov process
-    // (white = α 0, ar1, ou) has exact window densities (docs/noise.md#acerac).
-    TORCH_ARG(NoiseOptions, noise) =
+    ACERAC_OPTIONS_BEGIN;
+    // The noise-value critic's settings are configs/noise-value/
+    // (docs/acerac.md#the-noise-value-critic-variant).
+    ACERAC_OPTION(std::string, critic, "value",
+                  "value: V(s), the mean over every window prefix (paper); noise-value: W(s, u), "
+                  "one full-window term (the authors' later variant)",
+                  kNone, Rule::one_of({"value", "noise-value"}));
+    // Table 1: AR(1) with α 0.5 and σ 0.4, C = σ²I (Hopper σ 0.3); any Markov process (white =
+    // α 0, ar1, ou) has exact window densities (docs/noise.md#acerac), which check() requires.
+    ACERAC_OPTION_GROUP(
+        NoiseOptions, noise,
         NoiseOptions().noise("ar1").noise_alpha(0.5).noise_std(0.4).old_name_alpha(true).noise_help(
             "exploration noise: white (= ar1 with alpha 0), ar1 or ou, with exact window "
-            "densities; pink/colored are refused (not Markov, docs/noise.md#acerac)");
-    TORCH_ARG(int64_t, window_length) = 4;  // longest replayed action sequence τ (Table 1: 4)
-    TORCH_ARG(double, b) = 2.0;             // soft truncation ψ_b(x) = b tanh(x/b) (Table 1: 2)
-    TORCH_ARG(double, actor_lr) = 3e-5;     // actor Adam step-size (Table 1: 3e-5)
-    TORCH_ARG(double, critic_lr) = 6e-5;    // critic Adam step-size (Table 1: 6e-5)
-    // Table 1: memory 1e6, minibatch 256 windows, 1 gradient step per env step, learning
-    // starts after 1e3 steps
-    TORCH_ARG(OffPolicyOptions, off_policy) = OffPolicyOptions();
-    TORCH_ARG(double, gamma) = 0.99;          // discount γ (paper appendix: 0.99)
-    TORCH_ARG(double, bound_penalty) = 1e-3;  // β of the bound penalty L (authors' code: 1e-3)
-    TORCH_ARG(std::vector<int64_t>, hidden) = std::vector<int64_t>{256, 256};  // (authors: 256-256)
-    TORCH_ARG(std::string, activation) = "tanh";  // hidden activation (authors: tanh)
-    // Adam ε: 1e-7, the Keras default the authors ran with (torch's own default is 1e-8).
-    TORCH_ARG(double, adam_eps) = 1e-7;
-    // Rewards are multiplied by this before learning (not in the paper or the authors' code:
-    // default 1, i.e. off). The critic then learns the scaled V.
-    TORCH_ARG(double, reward_scale) = 1.0;
+            "densities; pink/colored are refused (not Markov, docs/noise.md#acerac)"));
+    ACERAC_OPTION(int64_t, window_length, 4, "longest replayed action sequence tau (paper: 4)",
+                  kStepCount, Rule::at_least(1), "tau");
+    ACERAC_OPTION(double, b, 2.0,
+                  "soft truncation psi_b(x) = b tanh(x / b) of density ratios (paper: 2)", kNone,
+                  Rule::positive_finite());
+    ACERAC_OPTION(double, actor_lr, 3e-5, "actor Adam step-size (paper: 3e-5, Walker2D 5e-5)",
+                  kNone, Rule::positive_finite());
+    ACERAC_OPTION(double, critic_lr, 6e-5, "critic Adam step-size (paper: 6e-5, Walker2D 1e-4)",
+                  kNone, Rule::positive_finite());
+    // Table 1: memory 1e6, minibatch 256 windows, 1 gradient step per env step, learning starts
+    // after 1e3 steps.
+    ACERAC_OPTION_GROUP(OffPolicyOptions, off_policy, OffPolicyOptions());
+    ACERAC_OPTION(double, gamma, 0.99, "discount factor (paper: 0.99)", kDiscount, Rule::unit());
+    ACERAC_OPTION(double, bound_penalty, 1e-3,
+                  "coefficient beta of the squared-hinge bound penalty (the authors' code: 1e-3)",
+                  kNone, Rule::non_negative_finite());
+    // The authors': 256, 256, tanh.
+    ACERAC_OPTION_GROUP(NetworkOptions, network, NetworkOptions());
+    // The Keras default the authors ran with; torch's own default is 1e-8.
+    ACERAC_OPTION(double, adam_eps, 1e-7, "Adam epsilon (Keras default 1e-7, as the authors)",
+                  kNone, Rule::positive_finite());
+    // Not in the paper or the authors' code (1: off). The critic then learns the scaled V.
+    ACERAC_OPTION(double, reward_scale, 1.0,
+                  "rewards are multiplied by this for learning (paper: 1)", kNone,
+                  Rule::positive_finite());
+    ACERAC_OPTIONS_END;
 
-  public:  // TORCH_ARG leaves the section private
-    template <typename F>
-    void for_each_field(F&& f) {
-        using T = TimeMeaning;
-        f("critic", critic_,
-          "value: V(s), the mean over every window prefix (paper); noise-value: W(s, u), one "
-          "full-window term (the authors' later variant)",
-          T::kNone);
-        noise_.for_each_field(f);  // paper: ar1, alpha 0.5, noise_std 0.4 (Hopper 0.3)
-        f("window_length", window_length_, "longest replayed action sequence tau >= 1 (paper: 4)",
-          T::kStepCount, {"tau"});
-        f("b", b_, "soft truncation psi_b(x) = b tanh(x / b) of density ratios (paper: 2)",
-          T::kNone);
-        f("actor_lr", actor_lr_, "actor Adam step-size (paper: 3e-5, Walker2D 5e-5)", T::kNone);
-        f("critic_lr", critic_lr_, "critic Adam step-size (paper: 6e-5, Walker2D 1e-4)", T::kNone);
-        off_policy_.for_each_field(f);
-        f("gamma", gamma_, "discount factor (paper: 0.99)", T::kDiscount);
-        f("bound_penalty", bound_penalty_, "coefficient of the squared-hinge bound penalty (1e-3)",
-          T::kNone);
-        f("hidden", hidden_, "hidden layer sizes of actor and critic (paper: 256,256)", T::kNone);
-        f("activation", activation_, "hidden activation: tanh or relu (paper: tanh)", T::kNone);
-        f("adam_eps", adam_eps_, "Adam epsilon (Keras default 1e-7, as the authors)", T::kNone);
-        f("reward_scale", reward_scale_, "rewards are multiplied by this for learning (paper: 1)",
-          T::kNone);
-    }
+    // A non-Markov --noise gets a one-line reason.
+    void check() const;
     bool noise_value_critic() const { return critic_ == "noise-value"; }
-    // Throws std::invalid_argument naming the flag (--noise-alpha) and the bad value; a non-Markov
-    // --noise gets a one-line reason.
-    void validate() const;
 };
 
 // ---- What one gradient step consumes and produces (exposed for the maths tests) ----

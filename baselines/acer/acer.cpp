@@ -19,33 +19,14 @@ namespace acerac::acer {
 // Options
 // ---------------------------------------------------------------------------------------------
 
-using option_checks::bad_flag;
-using option_checks::require_at_least;
-using option_checks::require_positive;
-using option_checks::require_positive_finite;
-
-void AcerOptions::validate() const {
-    if (!(gamma_ >= 0 && gamma_ <= 1))
-        bad_flag("gamma", format_double(gamma_), "must be in [0, 1]");
-    noise_.validate();
+void AcerOptions::check() const {
     if (noise_.noise() != "white") {
         // docs/noise.md#acer: refused rather than run with silently wrong importance weights.
-        bad_flag("noise", "'" + noise_.noise() + "'",
-                 "must be white for ACER: its per-step density ratios assume independent noise "
-                 "and are wrong for correlated noise (use --algo acerac, docs/noise.md#acer)");
+        option_checks::bad_flag(
+            "noise", "'" + noise_.noise() + "'",
+            "must be white for ACER: its per-step density ratios assume independent noise and "
+            "are wrong for correlated noise (use --algo acerac, docs/noise.md#acer)");
     }
-    require_positive("actor_lr", actor_lr_);
-    require_positive("critic_lr", critic_lr_);
-    if (!(lambda_ >= 0 && lambda_ < 1)) {
-        bad_flag("lambda", format_double(lambda_), "must be in [0, 1)");
-    }
-    require_positive("b", b_);
-    off_policy_.validate();
-    if (!(bound_penalty_ >= 0)) {
-        bad_flag("bound_penalty", format_double(bound_penalty_), "must be >= 0");
-    }
-    require_positive_finite("reward_scale", reward_scale_);
-    option_checks::require_network(hidden_, activation_);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -116,8 +97,8 @@ AcerAgent::AcerAgent(const AgentContext& context, const AcerOptions& options)
       options_(options),
       noise_(make_noise(options_.noise(), context, exploration_rng())),
       update_pool_(std::make_unique<ThreadPool>(std::min(context.update_threads, 2))) {
-    actor_ = Mlp(mlp_options(obs_dim(), act_dim(), options_.hidden(), options_.activation()));
-    critic_ = Mlp(mlp_options(obs_dim(), 1, options_.hidden(), options_.activation()));
+    actor_ = Mlp(mlp_options(obs_dim(), act_dim(), options_.network()));
+    critic_ = Mlp(mlp_options(obs_dim(), 1, options_.network()));
     actor_optimizer_ = std::make_unique<torch::optim::Adam>(
         actor_->parameters(), torch::optim::AdamOptions(options_.actor_lr()).eps(1e-7));
     critic_optimizer_ = std::make_unique<torch::optim::Adam>(
@@ -159,20 +140,19 @@ torch::Tensor AcerAgent::act(const torch::Tensor& obs, const torch::Tensor& epis
 AcerAgent::Targets AcerAgent::targets(const Trajectories& traj) {
     torch::NoGradGuard no_grad;
     const int64_t B = traj.rows.size(0), m = traj.rows.size(1);
-    auto gather = [&](const char* name) {
-        return replay().field(name).index({traj.rows, traj.env.unsqueeze(1)});
-    };
-    const torch::Tensor flat_obs = gather("obs").reshape({B * m, obs_dim()});
-    const torch::Tensor rewards = gather("reward") * (traj.mask * options_.reward_scale());
-    const torch::Tensor terminated = gather("terminated").to(torch::kFloat32);
-    const torch::Tensor actions = gather("action"), old_log_prob = gather("log_prob");
+    // Step k of trajectory b: replay row rows[b, k] of env column env[b], fields [B, m, ...].
+    const ReplayIndex steps_index{traj.rows, traj.env.unsqueeze(1)};
+    const TransitionBatch steps = UniformSampler::transitions(replay(), steps_index);
+    const torch::Tensor old_log_prob = UniformSampler::gather(replay(), "log_prob", steps_index);
+    const torch::Tensor flat_obs = steps.obs.reshape({B * m, obs_dim()});
+    const torch::Tensor rewards = steps.reward * (traj.mask * options_.reward_scale());
+    const torch::Tensor& terminated = steps.terminated;
+    const torch::Tensor& actions = steps.action;
     // V(s_{i+1}) is V(obs[i+1]) inside the trajectory; after its last step it is V of that
     // step's stored next observation (the true final one if the episode ended there).
     const torch::Tensor last = traj.length - 1;
     const torch::Tensor last_next_obs =
-        replay()
-            .field("next_obs")
-            .index({traj.rows.gather(1, last.unsqueeze(1)).squeeze(1), traj.env});
+        steps.next_obs.index({torch::arange(B, torch::kInt64), last});
     torch::Tensor weights, values, last_values;
     update_pool_->in_parallel(
         [&] {
@@ -200,8 +180,8 @@ Metrics AcerAgent::gradient_step() {
     const ReplayIndex start = UniformSampler::sample(replay(), B, sampling_rng());
     const Trajectories traj = trajectory_windows(replay(), start.row, start.env, m);
     const Targets t = targets(traj);
-    const torch::Tensor obs0 = replay().field("obs").index({start.row, start.env});
-    const torch::Tensor action0 = replay().field("action").index({start.row, start.env});
+    const TransitionBatch first = UniformSampler::transitions(replay(), start);
+    const torch::Tensor &obs0 = first.obs, &action0 = first.action;
 
     torch::Tensor mean0, actor_loss, v0, critic_loss, actor_grad, critic_grad;
     update_pool_->in_parallel(

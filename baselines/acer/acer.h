@@ -20,47 +20,41 @@
 
 namespace acerac::acer {
 
+// Paper values are the ACERAC paper's appendix table "ACER hyperparameters".
 struct AcerOptions {
-    TORCH_ARG(double, gamma) = 0.99;  // appendix: all algorithms
-    // appendix: action std. dev. 0.3 (fixed), white noise. Only white: ACER's per-step density
-    // ratios are wrong under correlated noise (docs/noise.md#acer).
-    TORCH_ARG(NoiseOptions, noise) = NoiseOptions().noise_std(0.3).noise_help(
-        "exploration noise: white only; ar1, ou, pink and colored are refused because ACER's "
-        "per-step density ratios assume independent noise (--algo acerac has exact ones)");
-    TORCH_ARG(double, actor_lr) = 1e-5;   // appendix: actor step-size
-    TORCH_ARG(double, critic_lr) = 1e-5;  // appendix: critic step-size
-    TORCH_ARG(double, lambda) = 0.9;      // appendix: lambda (trajectory lengths)
-    TORCH_ARG(double, b) = 2.0;           // appendix: b (weight truncation)
-    // appendix: memory 1e6, minibatch 256, 1 gradient step per env step, learning start 1e3
-    TORCH_ARG(OffPolicyOptions, off_policy) = OffPolicyOptions();
-    TORCH_ARG(double, bound_penalty) = 1e-3;  // authors' ACER runs: actor_beta_penalty
-    // Rewards are multiplied by this for learning (not in the paper or the authors' code: default
-    // 1, i.e. off); the critic then learns the scaled V. As ACERAC's reward_scale.
-    TORCH_ARG(double, reward_scale) = 1.0;
-    TORCH_ARG(std::vector<int64_t>, hidden) = std::vector<int64_t>{256, 256};  // paper: 256-256
-    TORCH_ARG(std::string, activation) = "tanh";                               // authors' MLPs
+    ACERAC_OPTIONS_BEGIN;
+    ACERAC_OPTION(double, gamma, 0.99, "discount factor (paper: 0.99)", kDiscount, Rule::unit());
+    // Paper: action std. dev. 0.3 (fixed), white noise. Only white: ACER's per-step density
+    // ratios are wrong under correlated noise (docs/noise.md#acer), which check() refuses.
+    ACERAC_OPTION_GROUP(NoiseOptions, noise,
+                        NoiseOptions().noise_std(0.3).noise_help(
+                            "exploration noise: white only; ar1, ou, pink and colored are refused "
+                            "because ACER's per-step density ratios assume independent noise "
+                            "(--algo acerac has exact ones)"));
+    ACERAC_OPTION(double, actor_lr, 1e-5, "actor Adam step-size (paper: 1e-5)", kNone,
+                  Rule::positive());
+    ACERAC_OPTION(double, critic_lr, 1e-5, "critic Adam step-size (paper: 1e-5)", kNone,
+                  Rule::positive());
+    ACERAC_OPTION(double, lambda, 0.9,
+                  "trajectory lengths: max length = Geometric(1 - lambda) + 1 (paper: 0.9)",
+                  kTraceDecay, Rule::below_one());
+    ACERAC_OPTION(double, b, 2.0, "cumulative density ratios are truncated at b (paper: 2)", kNone,
+                  Rule::positive());
+    // Paper: memory 1e6, minibatch 256, 1 gradient step per env step, learning starts at 1e3.
+    ACERAC_OPTION_GROUP(OffPolicyOptions, off_policy, OffPolicyOptions());
+    ACERAC_OPTION(double, bound_penalty, 1e-3,
+                  "weight of the squared hinge keeping the policy mean in [-1, 1] (the authors' "
+                  "actor_beta_penalty: 1e-3)",
+                  kNone, Rule::non_negative());
+    // Not in the paper or the authors' code (1: off); the critic then learns the scaled V.
+    ACERAC_OPTION(double, reward_scale, 1.0,
+                  "rewards are multiplied by this for learning (paper: 1)", kNone,
+                  Rule::positive_finite());
+    // Paper: 256, 256; the authors' MLPs: tanh.
+    ACERAC_OPTION_GROUP(NetworkOptions, network, NetworkOptions());
+    ACERAC_OPTIONS_END;
 
-  public:  // TORCH_ARG leaves the section private
-    template <typename F>
-    void for_each_field(F&& f) {
-        using T = TimeMeaning;
-        f("gamma", gamma_, "discount factor", T::kDiscount);
-        noise_.for_each_field(f);  // paper: white, noise_std 0.3
-        f("actor_lr", actor_lr_, "actor Adam step-size (paper: 1e-5)", T::kNone);
-        f("critic_lr", critic_lr_, "critic Adam step-size (paper: 1e-5)", T::kNone);
-        f("lambda", lambda_,
-          "trajectory lengths: max length = Geometric(1 - lambda) + 1 (paper: 0.9)",
-          T::kTraceDecay);
-        f("b", b_, "cumulative density ratios are truncated at b (paper: 2)", T::kNone);
-        off_policy_.for_each_field(f);
-        f("bound_penalty", bound_penalty_,
-          "weight of the squared hinge keeping the policy mean in [-1, 1] (paper: 1e-3)", T::kNone);
-        f("reward_scale", reward_scale_, "rewards are multiplied by this for learning (paper: 1)",
-          T::kNone);
-        f("hidden", hidden_, "hidden layer sizes of actor and critic (paper: 256,256)", T::kNone);
-        f("activation", activation_, "hidden activation: tanh or relu", T::kNone);
-    }
-    void validate() const;
+    void check() const;  // white noise only
 };
 
 // Trajectories read from replay: row r of env e's column, steps k = 0..m-1.

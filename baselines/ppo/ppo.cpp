@@ -20,49 +20,17 @@ namespace acerac::ppo {
 // ---------------------------------------------------------------------------------------------
 
 using option_checks::bad_flag;
-using option_checks::require_at_least;
-using option_checks::require_non_negative;
-using option_checks::require_positive;
-using option_checks::require_positive_finite;
-using option_checks::require_unit;
 
-void PpoOptions::validate() const {
-    require_unit("gamma", gamma_);
-    require_unit("gae_lambda", gae_lambda_);
-    require_positive("lr", lr_);
-    on_policy_.validate();
-    require_at_least("batch_size", batch_size_, 1);
+void PpoOptions::check() const {
     if (batch_size_ > on_policy_.horizon()) {
         bad_flag("batch_size", std::to_string(batch_size_),
                  "must be <= --horizon " + std::to_string(on_policy_.horizon()));
     }
-    require_at_least("epochs", epochs_, 1);
-    require_positive("clip", clip_);
-    require_positive("vf_clip", vf_clip_);
-    if (kl_mode_ != "stop" && kl_mode_ != "penalty") {
-        bad_flag("kl_mode", "'" + kl_mode_ + "'", "must be stop or penalty");
-    }
-    require_non_negative("target_kl", target_kl_);
     if (kl_mode_ == "penalty" && !(target_kl_ > 0 && std::isfinite(target_kl_))) {
         bad_flag("target_kl", format_double(target_kl_),
                  "must be > 0 and finite with --kl-mode penalty");
     }
-    if (!(kl_coeff_ >= 0 && std::isfinite(kl_coeff_))) {
-        bad_flag("kl_coeff", format_double(kl_coeff_), "must be >= 0 and finite");
-    }
-    require_non_negative("vf_coef", vf_coef_);
-    require_non_negative("ent_coef", ent_coef_);
-    require_non_negative("max_grad_norm", max_grad_norm_);
-    require_positive_finite("reward_scale", reward_scale_);
-    if (!std::isfinite(init_log_std_)) {
-        bad_flag("init_log_std", format_double(init_log_std_), "must be finite");
-    }
-    if (log_std_ != "free" && log_std_ != "state") {
-        bad_flag("log_std", "'" + log_std_ + "'", "must be free or state");
-    }
     parse_advantage_norm(advantage_norm_);
-    noise_.validate();
-    option_checks::require_network(hidden_, activation_);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -164,7 +132,7 @@ namespace {
 
 // Near-zero initial mean and value (output normc 0.01): no early bias.
 MlpOptions network(int64_t in, int64_t out, const PpoOptions& options) {
-    return mlp_options(in, out, options.hidden(), options.activation(), 1.0, 0.01);
+    return mlp_options(in, out, options.network(), 1.0, 0.01);
 }
 
 }  // namespace

@@ -21,91 +21,73 @@
 
 namespace acerac::ppo {
 
+// Paper values are the ACERAC paper's appendix table "PPO hyperparameters"; RLlib's are the
+// defaults of the library that produced the paper's PPO curves.
 struct PpoOptions {
-    TORCH_ARG(double, gamma) = 0.99;                            // appendix: all algorithms
-    TORCH_ARG(double, gae_lambda) = 0.95;                       // appendix: GAE parameter
-    TORCH_ARG(double, lr) = 3e-4;                               // appendix: step-size
-    TORCH_ARG(OnPolicyOptions, on_policy) = OnPolicyOptions();  // appendix: horizon 2048
-    TORCH_ARG(int64_t, batch_size) = 64;                        // appendix: minibatch size
-    TORCH_ARG(int64_t, epochs) = 10;                            // appendix: number of epochs
-    TORCH_ARG(double, clip) = 0.2;      // appendix: policy clipping coefficient
-    TORCH_ARG(double, vf_clip) = 10.0;  // appendix: value function clipping coefficient
-    // appendix: target KL 0.01. kl_mode "stop": an early stop (0 disables it); "penalty": the
-    // target of RLlib's adaptive KL coefficient, which starts at kl_coeff (RLlib: 0.2).
-    TORCH_ARG(std::string, kl_mode) = "stop";
-    TORCH_ARG(double, target_kl) = 0.01;
-    TORCH_ARG(double, kl_coeff) = 0.2;
-    TORCH_ARG(double, vf_coef) = 1.0;       // RLlib vf_loss_coeff
-    TORCH_ARG(double, ent_coef) = 0.0;      // RLlib entropy_coeff
-    TORCH_ARG(double, init_log_std) = 0.0;  // log-std at the start
-    // "free": one learned log-std per action dimension; "state": the policy network outputs the
-    // log-std beside the mean (RLlib's default, free_log_std=False).
-    TORCH_ARG(std::string, log_std) = "free";
-    TORCH_ARG(double, max_grad_norm) = 0.0;  // global gradient-norm clip, 0 = off (RLlib)
-    // Advantage standardisation: "minibatch" (SB3, CleanRL), "batch" over the whole rollout once
-    // (RLlib's standardize_fields), or "none".
-    TORCH_ARG(std::string, advantage_norm) = "minibatch";
-    // Rewards are multiplied by this for learning (not in the appendix: default 1, i.e. off); the
-    // value function then learns the scaled V, so vf_clip is in scaled units.
-    TORCH_ARG(double, reward_scale) = 1.0;
-    TORCH_ARG(std::vector<int64_t>, hidden) = std::vector<int64_t>{256, 256};  // paper: 256-256
-    TORCH_ARG(std::string, activation) = "tanh";  // RLlib's fully connected default
+    ACERAC_OPTIONS_BEGIN;
+    ACERAC_OPTION(double, gamma, 0.99, "discount factor (paper: 0.99)", kDiscount, Rule::unit());
+    ACERAC_OPTION(double, gae_lambda, 0.95, "GAE lambda (paper: 0.95)", kTraceDecay, Rule::unit());
+    ACERAC_OPTION(double, lr, 3e-4, "Adam step-size (paper: 3e-4)", kNone, Rule::positive());
+    ACERAC_OPTION_GROUP(OnPolicyOptions, on_policy, OnPolicyOptions());  // paper: horizon 2048
+    ACERAC_OPTION(int64_t, batch_size, 64, "minibatch size (paper: 64)", kNone, Rule::at_least(1),
+                  "minibatch_size");
+    ACERAC_OPTION(int64_t, epochs, 10, "passes over each rollout (paper: 10)", kNone,
+                  Rule::at_least(1));
+    ACERAC_OPTION(double, clip, 0.2, "policy ratio clipping coefficient (paper: 0.2)", kNone,
+                  Rule::positive());
+    ACERAC_OPTION(double, vf_clip, 10.0,
+                  "value prediction clipping around the old value (paper: 10)", kNone,
+                  Rule::positive());
+    ACERAC_OPTION(std::string, kl_mode, "stop",
+                  "what the target KL does: stop (end the epochs early) or penalty (RLlib: "
+                  "adaptive KL penalty in the loss)",
+                  kNone, Rule::one_of({"stop", "penalty"}));
+    ACERAC_OPTION(double, target_kl, 0.01,
+                  "target KL (paper: 0.01). stop: no further epoch after one whose last "
+                  "minibatch's approximate KL exceeds it (0 = off); penalty: the coefficient "
+                  "grows x1.5 above twice it and shrinks x0.5 below half of it",
+                  kNone, Rule::non_negative());
+    ACERAC_OPTION(double, kl_coeff, 0.2,
+                  "penalty mode: initial coefficient of the KL(old || new) penalty, adapted after "
+                  "every update (RLlib: 0.2)",
+                  kNone, Rule::non_negative_finite());
+    ACERAC_OPTION(double, vf_coef, 1.0, "weight of the value loss (RLlib vf_loss_coeff: 1)", kNone,
+                  Rule::non_negative());
+    ACERAC_OPTION(double, ent_coef, 0.0, "weight of the entropy bonus (RLlib entropy_coeff: 0)",
+                  kNone, Rule::non_negative());
+    ACERAC_OPTION(double, init_log_std, 0.0,
+                  "initial log standard deviation (state: added to the network's log-std output)",
+                  kNone, Rule::finite());
+    ACERAC_OPTION(std::string, log_std, "free",
+                  "policy log standard deviation: free (learned, one per action dimension) or "
+                  "state (output by the policy network, RLlib's default free_log_std=False)",
+                  kNone, Rule::one_of({"free", "state"}));
+    ACERAC_OPTION(double, max_grad_norm, 0.0,
+                  "clip the global gradient norm to this (0 = off, as RLlib)", kNone,
+                  Rule::non_negative());
+    // Also takes the old boolean's true and false (check()).
+    ACERAC_OPTION(std::string, advantage_norm, "minibatch",
+                  "standardise advantages: minibatch (each minibatch, SB3 and CleanRL), batch (the "
+                  "whole rollout once, RLlib's standardize_fields) or none",
+                  kNone, Rule::any(), "normalize_advantages");
+    // Not in the appendix (1: off); the value function then learns the scaled V, so vf_clip is
+    // in scaled units.
+    ACERAC_OPTION(double, reward_scale, 1.0,
+                  "rewards are multiplied by this for learning (paper: 1)", kNone,
+                  Rule::positive_finite());
+    // Paper: 256, 256; RLlib's fully connected default: tanh.
+    ACERAC_OPTION_GROUP(NetworkOptions, network, NetworkOptions());
     // The behaviour noise ε of a = mean + std·ε (white: the paper's PPO). With a correlated
     // process the per-step ratio π_new/π_old is only an approximation (docs/noise.md#ppo).
-    TORCH_ARG(NoiseOptions, noise) = NoiseOptions().unit_std(true).noise_help(
-        "behaviour noise epsilon of a = mean + std * epsilon: white, ar1, ou, pink or colored "
-        "(unit variance); with correlated noise the per-step probability ratio is an "
-        "approximation (docs/noise.md#ppo)");
+    ACERAC_OPTION_GROUP(NoiseOptions, noise,
+                        NoiseOptions().unit_std(true).noise_help(
+                            "behaviour noise epsilon of a = mean + std * epsilon: white, ar1, ou, "
+                            "pink or colored (unit variance); with correlated noise the per-step "
+                            "probability ratio is an approximation (docs/noise.md#ppo)"));
+    ACERAC_OPTIONS_END;
 
-  public:  // TORCH_ARG leaves the section private
-    template <typename F>
-    void for_each_field(F&& f) {
-        using T = TimeMeaning;
-        f("gamma", gamma_, "discount factor", T::kDiscount);
-        f("gae_lambda", gae_lambda_, "GAE lambda (paper: 0.95)", T::kTraceDecay);
-        f("lr", lr_, "Adam step-size (paper: 3e-4)", T::kNone);
-        on_policy_.for_each_field(f);
-        f("batch_size", batch_size_, "minibatch size (paper: 64)", T::kNone, {"minibatch_size"});
-        f("epochs", epochs_, "passes over each rollout (paper: 10)", T::kNone);
-        f("clip", clip_, "policy ratio clipping coefficient (paper: 0.2)", T::kNone);
-        f("vf_clip", vf_clip_, "value prediction clipping around the old value (paper: 10)",
-          T::kNone);
-        f("kl_mode", kl_mode_,
-          "what the target KL does: stop (end the epochs early) or penalty (RLlib: adaptive KL "
-          "penalty in the loss)",
-          T::kNone);
-        f("target_kl", target_kl_,
-          "target KL (paper: 0.01). stop: no further epoch after one whose last minibatch's "
-          "approximate KL exceeds it (0 = off); penalty: the coefficient grows x1.5 above twice "
-          "it and shrinks x0.5 below half of it",
-          T::kNone);
-        f("kl_coeff", kl_coeff_,
-          "penalty mode: initial coefficient of the KL(old || new) penalty, adapted after every "
-          "update (RLlib: 0.2)",
-          T::kNone);
-        f("vf_coef", vf_coef_, "weight of the value loss", T::kNone);
-        f("ent_coef", ent_coef_, "weight of the entropy bonus", T::kNone);
-        f("init_log_std", init_log_std_,
-          "initial log standard deviation (state: added to the network's log-std output)",
-          T::kNone);
-        f("log_std", log_std_,
-          "policy log standard deviation: free (learned, one per action dimension) or state "
-          "(output by the policy network, RLlib's default)",
-          T::kNone);
-        f("max_grad_norm", max_grad_norm_, "clip the global gradient norm to this (0 = off)",
-          T::kNone);
-        f("advantage_norm", advantage_norm_,
-          "standardise advantages: minibatch (each minibatch), batch (the whole rollout once, "
-          "RLlib) or none",
-          T::kNone, {"normalize_advantages"});
-        f("reward_scale", reward_scale_, "rewards are multiplied by this for learning (paper: 1)",
-          T::kNone);
-        f("hidden", hidden_, "hidden layer sizes of policy and value networks (paper: 256,256)",
-          T::kNone);
-        f("activation", activation_, "hidden activation: tanh or relu", T::kNone);
-        noise_.for_each_field(f);
-    }
-    void validate() const;
+    // A minibatch fits in a rollout; the penalty mode needs a target; advantage_norm's values.
+    void check() const;
 };
 
 // GAE (Schulman et al. 2016, eq. 16) over a rollout [T, N]:

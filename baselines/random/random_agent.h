@@ -5,10 +5,9 @@
 
 namespace acerac::random {
 
-struct RandomOptions {
-    template <typename F>
-    void for_each_field(F&&) {}
-    void validate() const {}
+struct RandomOptions {  // none
+    ACERAC_OPTIONS_BEGIN;
+    ACERAC_OPTIONS_END;
 };
 
 class RandomAgent : public Agent {

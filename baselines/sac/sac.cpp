@@ -16,38 +16,6 @@
 namespace acerac::sac {
 
 // ---------------------------------------------------------------------------------------------
-// Options
-// ---------------------------------------------------------------------------------------------
-
-using option_checks::bad_flag;
-using option_checks::require_at_least;
-using option_checks::require_positive;
-
-void SacOptions::validate() const {
-    if (!(gamma_ >= 0 && gamma_ <= 1))
-        bad_flag("gamma", format_double(gamma_), "must be in [0, 1]");
-    require_positive("lr", lr_);
-    if (!(alpha_lr_ >= 0 && std::isfinite(alpha_lr_))) {
-        bad_flag("alpha_lr", format_double(alpha_lr_), "must be >= 0 and finite (0 = --lr)");
-    }
-    off_policy_.validate();
-    if (!(tau_ > 0 && tau_ <= 1)) bad_flag("tau", format_double(tau_), "must be in (0, 1]");
-    require_at_least("target_update_interval", target_update_interval_, 1);
-    require_positive("reward_scale", reward_scale_);
-    require_positive("init_alpha", init_alpha_);
-    noise_.validate();
-    option_checks::require_network(hidden_, activation_);
-    if (update_order_ != "critics-first" && update_order_ != "simultaneous") {
-        bad_flag("update_order", "'" + update_order_ + "'",
-                 "must be critics-first or simultaneous");
-    }
-    if (!std::isfinite(target_entropy_per_dim_)) {
-        bad_flag("target_entropy_per_dim", format_double(target_entropy_per_dim_),
-                 "must be finite");
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
 // Networks: ReLU MLPs with LibTorch's default initialisation, as Haarnoja's and most PyTorch SAC
 // code (the normc scheme is the ACER family's, not SAC's).
 // ---------------------------------------------------------------------------------------------
@@ -55,7 +23,7 @@ void SacOptions::validate() const {
 namespace {
 
 MlpOptions network(int64_t in, int64_t out, const SacOptions& options) {
-    return mlp_options(in, out, options.hidden(), options.activation(), /*normc_scale=*/0.0);
+    return mlp_options(in, out, options.network(), /*normc_scale=*/0.0);
 }
 
 constexpr double kLogStdMin = -20.0;

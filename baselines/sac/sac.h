@@ -22,79 +22,63 @@
 
 namespace acerac::sac {
 
+// Paper values are the appendix table's; per-env ones are in the config files.
 struct SacOptions {
-    TORCH_ARG(double, gamma) = 0.99;  // appendix: all algorithms
-    TORCH_ARG(double, lr) = 3e-4;     // appendix: 3e-4 (Hopper 1e-4)
-    // The temperature's own Adam step-size (RLlib's entropy_learning_rate); 0: the same as lr.
-    TORCH_ARG(double, alpha_lr) = 0.0;
-    // appendix: buffer 1e6, minibatch 256, 1 gradient step per env step; learning starts 1e4
-    // (Ant/HalfCheetah; 1e3 for the others in their config files)
-    TORCH_ARG(OffPolicyOptions, off_policy) = OffPolicyOptions().learning_starts(10'000);
-    TORCH_ARG(double, tau) = 0.005;                  // appendix: target smoothing coefficient
-    TORCH_ARG(int64_t, target_update_interval) = 1;  // appendix: 1 (gradient steps per update)
-    TORCH_ARG(double, reward_scale) = 1.0;           // appendix: Ant 1, HC 0.1, Hopper/W2D 30
-    TORCH_ARG(std::vector<int64_t>, hidden) = std::vector<int64_t>{256, 256};  // paper: 256-256
-    TORCH_ARG(std::string, activation) = "relu";       // Haarnoja et al.: ReLU hidden layers
-    TORCH_ARG(double, init_alpha) = 1.0;               // initial entropy temperature
-    TORCH_ARG(bool, auto_alpha) = true;                // learn alpha (eq. 18)
-    TORCH_ARG(double, target_entropy_per_dim) = -1.0;  // target entropy = this * dim(A)
-    TORCH_ARG(bool, uniform_warmup) = true;  // uniform random actions until learning starts
-    // Bootstrap also after terminations, as RLlib's no_done_at_end did in the paper's SAC runs
-    // (Ant, HalfCheetah, Walker2D); off, only truncations bootstrap (docs/glossary.md).
-    TORCH_ARG(bool, bootstrap_at_termination) = false;
-    // critics-first (SB3, CleanRL): the actor's loss reads the critics this step just updated.
-    // simultaneous (RLlib, Haarnoja's TF code): all three losses from the step's starting
-    // parameters, so with --update-threads 2 the actor and the critics update on two threads.
-    TORCH_ARG(std::string, update_order) = "critics-first";
+    ACERAC_OPTIONS_BEGIN;
+    ACERAC_OPTION(double, gamma, 0.99, "discount factor (paper: 0.99)", kDiscount, Rule::unit());
+    ACERAC_OPTION(double, lr, 3e-4,
+                  "Adam step-size of actor and critics, and of the temperature unless --alpha-lr "
+                  "is set (paper: 3e-4, Hopper 1e-4)",
+                  kNone, Rule::positive());
+    ACERAC_OPTION(double, alpha_lr, 0.0,
+                  "Adam step-size of the entropy temperature's log alpha (RLlib: "
+                  "entropy_learning_rate 3e-4; 0 = the same as --lr)",
+                  kNone, Rule::non_negative_finite());
+    // Paper: buffer 1e6, minibatch 256, 1 gradient step per env step; learning starts 1e4 for
+    // Ant and HalfCheetah, 1e3 for the others (their config files).
+    ACERAC_OPTION_GROUP(OffPolicyOptions, off_policy, OffPolicyOptions().learning_starts(10'000));
+    ACERAC_OPTION(double, tau, 0.005,
+                  "target network smoothing coefficient per gradient step (paper: 0.005)", kNone,
+                  Rule::rate());
+    ACERAC_OPTION(int64_t, target_update_interval, 1,
+                  "gradient steps between target updates (paper: 1)", kNone, Rule::at_least(1));
+    ACERAC_OPTION(double, reward_scale, 1.0,
+                  "rewards are multiplied by this in the Q target (paper: Ant 1, HalfCheetah 0.1, "
+                  "Hopper and Walker2D 30)",
+                  kNone, Rule::positive());
+    // Haarnoja et al.: ReLU hidden layers of 256, 256 (the paper's appendix).
+    ACERAC_OPTION_GROUP(NetworkOptions, network, NetworkOptions().activation("relu"));
+    ACERAC_OPTION(double, init_alpha, 1.0, "initial entropy temperature alpha", kNone,
+                  Rule::positive());
+    ACERAC_OPTION(bool, auto_alpha, true, "tune alpha towards the target entropy (eq. 18)", kNone,
+                  Rule::any());
+    ACERAC_OPTION(double, target_entropy_per_dim, -1.0,
+                  "target entropy per action dimension (Haarnoja: -1, i.e. -dim(A))", kNone,
+                  Rule::finite());
+    ACERAC_OPTION(bool, uniform_warmup, true,
+                  "act uniformly at random until learning starts (else sample the initial policy)",
+                  kNone, Rule::any());
+    ACERAC_OPTION(bool, bootstrap_at_termination, false,
+                  "bootstrap the Q target after terminated steps too, as if none ended the MDP "
+                  "(RLlib's no_done_at_end in the paper's SAC runs of Ant, HalfCheetah and "
+                  "Walker2D; default false: terminations do not bootstrap, docs/glossary.md)",
+                  kNone, Rule::any());
+    ACERAC_OPTION(std::string, update_order, "critics-first",
+                  "critics-first (SB3, CleanRL: the actor's loss reads the critics just updated) "
+                  "or simultaneous (RLlib, Haarnoja's code: every loss from the step's starting "
+                  "parameters; only this order uses --update-threads 2, actor beside critics)",
+                  kNone, Rule::one_of({"critics-first", "simultaneous"}));
     // The ε of the reparameterised action at acting time (white: the paper's SAC). Unit variance:
     // the policy's learned std scales it. As pink-noise-rl, the update keeps white ε and white
     // log-probabilities (docs/noise.md#sac).
-    TORCH_ARG(NoiseOptions, noise) = NoiseOptions().unit_std(true).noise_help(
-        "exploration noise of the action's epsilon at acting time: white, ar1, ou, pink or "
-        "colored (unit variance, scaled by the policy's std); the update is unchanged (white "
-        "epsilon and log-probabilities, docs/noise.md#sac)");
+    ACERAC_OPTION_GROUP(NoiseOptions, noise,
+                        NoiseOptions().unit_std(true).noise_help(
+                            "exploration noise of the action's epsilon at acting time: white, "
+                            "ar1, ou, pink or colored (unit variance, scaled by the policy's "
+                            "std); the update is unchanged (white epsilon and log-probabilities, "
+                            "docs/noise.md#sac)"));
+    ACERAC_OPTIONS_END;
 
-  public:  // TORCH_ARG leaves the section private
-    template <typename F>
-    void for_each_field(F&& f) {
-        using T = TimeMeaning;
-        f("gamma", gamma_, "discount factor", T::kDiscount);
-        f("lr", lr_,
-          "Adam step-size of actor and critics, and of the temperature unless --alpha-lr is set "
-          "(paper: 3e-4)",
-          T::kNone);
-        f("alpha_lr", alpha_lr_,
-          "Adam step-size of the entropy temperature's log alpha (RLlib: entropy_learning_rate "
-          "3e-4; 0 = the same as --lr)",
-          T::kNone);
-        off_policy_.for_each_field(f);
-        f("tau", tau_, "target network smoothing coefficient per gradient step (paper: 0.005)",
-          T::kNone);
-        f("target_update_interval", target_update_interval_,
-          "gradient steps between target updates (paper: 1)", T::kNone);
-        f("reward_scale", reward_scale_, "rewards are multiplied by this in the Q target",
-          T::kNone);
-        f("hidden", hidden_, "hidden layer sizes of actor and critics (paper: 256,256)", T::kNone);
-        f("activation", activation_, "hidden activation: relu or tanh", T::kNone);
-        f("init_alpha", init_alpha_, "initial entropy temperature alpha", T::kNone);
-        f("auto_alpha", auto_alpha_, "tune alpha towards the target entropy", T::kNone);
-        f("target_entropy_per_dim", target_entropy_per_dim_,
-          "target entropy per action dimension (Haarnoja: -1, i.e. -dim(A))", T::kNone);
-        f("uniform_warmup", uniform_warmup_,
-          "act uniformly at random until learning starts (else sample the initial policy)",
-          T::kNone);
-        f("bootstrap_at_termination", bootstrap_at_termination_,
-          "bootstrap the Q target after terminated steps too, as if none ended the MDP (RLlib's "
-          "no_done_at_end in the paper's SAC runs; default false: terminations do not bootstrap)",
-          T::kNone);
-        f("update_order", update_order_,
-          "critics-first (SB3, CleanRL: the actor's loss reads the critics just updated) or "
-          "simultaneous (RLlib, Haarnoja's code: every loss from the step's starting parameters; "
-          "only this order uses --update-threads 2, actor beside critics)",
-          T::kNone);
-        noise_.for_each_field(f);
-    }
-    void validate() const;
     bool simultaneous() const { return update_order_ == "simultaneous"; }
 };
 

@@ -15,27 +15,6 @@
 namespace acerac::td3 {
 
 // ---------------------------------------------------------------------------------------------
-// Options
-// ---------------------------------------------------------------------------------------------
-
-using option_checks::bad_flag;
-using option_checks::require_at_least;
-using option_checks::require_non_negative;
-using option_checks::require_positive;
-
-void Td3Options::validate() const {
-    option_checks::require_unit("gamma", gamma_);
-    require_positive("lr", lr_);
-    off_policy_.validate();
-    if (!(tau_ > 0 && tau_ <= 1)) bad_flag("tau", format_double(tau_), "must be in (0, 1]");
-    require_at_least("policy_delay", policy_delay_, 1);
-    noise_.validate();
-    require_non_negative("target_noise_std", target_noise_std_);
-    require_non_negative("target_noise_clip", target_noise_clip_);
-    option_checks::require_network(hidden_, activation_);
-}
-
-// ---------------------------------------------------------------------------------------------
 // Networks: a deterministic actor tanh(MLP(s)) and two critics MLP(s, a), LibTorch's default
 // initialisation as SB3 and Fujimoto's code (PyTorch defaults).
 // ---------------------------------------------------------------------------------------------
@@ -50,7 +29,7 @@ Td3Agent::Td3Agent(const AgentContext& context, const Td3Options& options)
       noise_(make_noise(options_.noise(), context, exploration_rng())) {
     const int64_t in_q = obs_dim() + act_dim();
     auto net = [&](int64_t in, int64_t out) {
-        return Mlp(mlp_options(in, out, options_.hidden(), options_.activation(), 0.0));
+        return Mlp(mlp_options(in, out, options_.network(), 0.0));
     };
     actor_ = net(obs_dim(), act_dim());
     q1_ = net(in_q, 1);

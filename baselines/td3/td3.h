@@ -23,50 +23,43 @@
 namespace acerac::td3 {
 
 struct Td3Options {
-    TORCH_ARG(double, gamma) = 0.98;  // zoo: gamma 0.98
-    TORCH_ARG(double, lr) = 1e-3;     // zoo: learning_rate 1e-3 (actor and critics)
+    ACERAC_OPTIONS_BEGIN;
+    ACERAC_OPTION(double, gamma, 0.98, "discount factor (zoo: 0.98)", kDiscount, Rule::unit());
+    ACERAC_OPTION(double, lr, 1e-3, "Adam step-size of the actor and of the critics (zoo: 1e-3)",
+                  kNone, Rule::positive());
     // zoo: buffer_size 200000, learning_starts 10000; batch_size unset, i.e. SB3 1.x's 100 (the
     // version behind the zoo's published PyBullet scores; SB3 2.0 made it 256). The zoo trains
     // once per episode with as many gradient steps as env steps (train_freq [1, "episode"],
     // gradient_steps -1); here the same number of steps runs one per env step.
-    TORCH_ARG(OffPolicyOptions, off_policy) =
-        OffPolicyOptions().buffer_size(200'000).batch_size(100).learning_starts(10'000);
-    TORCH_ARG(double, tau) = 0.005;              // SB3 default and the paper: Polyak coefficient
-    TORCH_ARG(int64_t, policy_delay) = 2;        // SB3 default and the paper (d = 2)
-    TORCH_ARG(double, target_noise_std) = 0.2;   // SB3 target_policy_noise; the paper's sigma~
-    TORCH_ARG(double, target_noise_clip) = 0.5;  // SB3 target_noise_clip; the paper's c
-    TORCH_ARG(std::vector<int64_t>, hidden) = std::vector<int64_t>{400, 300};  // zoo: net_arch
-    TORCH_ARG(std::string, activation) = "relu";  // SB3 and the paper: ReLU hidden layers
-    TORCH_ARG(bool, uniform_warmup) = true;       // SB3: uniform actions until learning starts
+    ACERAC_OPTION_GROUP(
+        OffPolicyOptions, off_policy,
+        OffPolicyOptions().buffer_size(200'000).batch_size(100).learning_starts(10'000));
+    ACERAC_OPTION(double, tau, 0.005,
+                  "Polyak coefficient of the target networks per policy update (SB3: 0.005)", kNone,
+                  Rule::rate());
+    ACERAC_OPTION(int64_t, policy_delay, 2,
+                  "critic gradient steps per actor and target update (paper: d = 2)", kNone,
+                  Rule::at_least(1));
+    ACERAC_OPTION(double, target_noise_std, 0.2,
+                  "std of the smoothing noise on the target action (paper: 0.2)", kNone,
+                  Rule::non_negative());
+    ACERAC_OPTION(double, target_noise_clip, 0.5,
+                  "the smoothing noise is clipped to [-this, this] (paper: 0.5)", kNone,
+                  Rule::non_negative());
+    // zoo: net_arch 400, 300; SB3 and the paper: ReLU.
+    ACERAC_OPTION_GROUP(NetworkOptions, network,
+                        NetworkOptions().hidden({400, 300}).activation("relu"));
+    ACERAC_OPTION(bool, uniform_warmup, true,
+                  "act uniformly at random until learning starts (else the noisy initial policy)",
+                  kNone, Rule::any());
     // Additive exploration noise on the deterministic action; zoo: noise_type normal, noise_std
     // 0.1 (white). Any process of docs/noise.md may replace it: TD3 needs no behaviour density.
-    TORCH_ARG(NoiseOptions, noise) = NoiseOptions().noise_std(0.1).noise_help(
-        "exploration noise added to the deterministic action: white (zoo), ar1, ou, pink or "
-        "colored (docs/noise.md); the update does not depend on it");
-
-  public:  // TORCH_ARG leaves the section private
-    template <typename F>
-    void for_each_field(F&& f) {
-        using T = TimeMeaning;
-        f("gamma", gamma_, "discount factor (zoo: 0.98)", T::kDiscount);
-        f("lr", lr_, "Adam step-size of the actor and of the critics (zoo: 1e-3)", T::kNone);
-        off_policy_.for_each_field(f);
-        f("tau", tau_, "Polyak coefficient of the target networks per policy update (0.005)",
-          T::kNone);
-        f("policy_delay", policy_delay_,
-          "critic gradient steps per actor and target update (paper: 2)", T::kNone);
-        f("target_noise_std", target_noise_std_,
-          "std of the smoothing noise on the target action (paper: 0.2)", T::kNone);
-        f("target_noise_clip", target_noise_clip_,
-          "the smoothing noise is clipped to [-this, this] (paper: 0.5)", T::kNone);
-        f("hidden", hidden_, "hidden layer sizes of actor and critics (zoo: 400,300)", T::kNone);
-        f("activation", activation_, "hidden activation: relu or tanh", T::kNone);
-        f("uniform_warmup", uniform_warmup_,
-          "act uniformly at random until learning starts (else the noisy initial policy)",
-          T::kNone);
-        noise_.for_each_field(f);
-    }
-    void validate() const;
+    ACERAC_OPTION_GROUP(NoiseOptions, noise,
+                        NoiseOptions().noise_std(0.1).noise_help(
+                            "exploration noise added to the deterministic action: white (zoo), "
+                            "ar1, ou, pink or colored (docs/noise.md); the update does not "
+                            "depend on it"));
+    ACERAC_OPTIONS_END;
 };
 
 // Target policy smoothing noise (eq. (14)): clip(N(0, std^2), -clip, clip), elementwise.

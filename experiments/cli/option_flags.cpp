@@ -14,6 +14,8 @@ std::string CliBinder::kebab_name(const FieldInfo& f) { return kebab(f.name); }
 
 std::string CliBinder::help(const FieldInfo& f) {
     std::string h = f.help;
+    const std::string valid = f.rule.describe();
+    if (!valid.empty()) h += " [valid: " + valid + "]";
     if (f.time != TimeMeaning::kNone) h += " [time: " + std::string(to_string(f.time)) + "]";
     return h;
 }

@@ -18,6 +18,7 @@
 #include "acerac/core/agent/off_policy.h"
 #include "acerac/core/env/env_registry.h"
 #include "acerac/core/env/vec_env.h"
+#include "tests/support/field_collector.h"
 
 namespace {
 
@@ -52,15 +53,7 @@ bool same_state(acerac::Agent& a, acerac::Agent& b) {
     return true;
 }
 
-// Collects what every options field declares.
-struct FieldCollector : acerac::OptionVisitor {
-    std::vector<acerac::FieldInfo> fields;
-    void field(const acerac::FieldInfo& f, double&) override { fields.push_back(f); }
-    void field(const acerac::FieldInfo& f, int64_t&) override { fields.push_back(f); }
-    void field(const acerac::FieldInfo& f, bool&) override { fields.push_back(f); }
-    void field(const acerac::FieldInfo& f, std::string&) override { fields.push_back(f); }
-    void field(const acerac::FieldInfo& f, std::vector<int64_t>&) override { fields.push_back(f); }
-};
+using acerac::testing::FieldCollector;
 
 }  // namespace
 

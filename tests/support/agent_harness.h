@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "acerac/core/agent/agent.h"
+#include "acerac/core/agent/off_policy.h"
 #include "acerac/core/env/env_registry.h"
 #include "acerac/core/env/vec_env.h"
 #include "acerac/core/run/trainer.h"
@@ -208,6 +209,20 @@ inline std::vector<StepBatch> feed(Agent& agent, const std::vector<HandStep>& st
         agent.observe(out.back());
     }
     return out;
+}
+
+// The per-agent truncation tests' replay: a one-env off-policy agent fed one terminated step
+// (reward 1.5) then one truncated step (reward -0.5); returns those two stored rows, their flags
+// checked apart (terminated as float 0/1, ready for a target).
+inline TransitionBatch feed_terminated_then_truncated(OffPolicyAgent& agent, int obs_dim) {
+    feed(agent, {{1.5f, true, false, true}, {-0.5f, false, true, false}}, obs_dim);
+    const ReplayStorage& replay = agent.replay();
+    CHECK(replay.field("terminated")[0][0].item<bool>());
+    CHECK_FALSE(replay.field("truncated")[0][0].item<bool>());
+    CHECK_FALSE(replay.field("terminated")[1][0].item<bool>());
+    CHECK(replay.field("truncated")[1][0].item<bool>());
+    return UniformSampler::transitions(
+        replay, {torch::tensor({0, 1}, torch::kInt64), torch::zeros({2}, torch::kInt64)});
 }
 
 }  // namespace acerac::testing

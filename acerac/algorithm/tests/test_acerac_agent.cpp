@@ -154,8 +154,8 @@ TEST_CASE("ACERAC options: paper defaults validate, bad values name the flag",
     CHECK(o.off_policy().learning_starts() == 1000);
     CHECK(o.gamma() == 0.99);
     CHECK(o.bound_penalty() == 1e-3);
-    CHECK(o.hidden() == std::vector<int64_t>{256, 256});
-    CHECK(o.activation() == "tanh");
+    CHECK(o.network().hidden() == std::vector<int64_t>{256, 256});
+    CHECK(o.network().activation() == "tanh");
     CHECK_NOTHROW(o.validate());
     auto with_noise = [](const acerac::NoiseOptions& n) { return AceracOptions().noise(n); };
     CHECK_THROWS_WITH(with_noise(acerac::NoiseOptions().noise_alpha(1.0)).validate(),
@@ -184,10 +184,13 @@ TEST_CASE("ACERAC options: paper defaults validate, bad values name the flag",
     CHECK_THROWS_WITH(AceracOptions().gamma(1.5).validate(), Catch::Contains("--gamma"));
     CHECK_THROWS_WITH(AceracOptions().bound_penalty(-1).validate(),
                       Catch::Contains("--bound-penalty"));
-    CHECK_THROWS_WITH(AceracOptions().hidden({}).validate(), Catch::Contains("--hidden"));
-    CHECK_THROWS_WITH(AceracOptions().hidden({64, 0}).validate(), Catch::Contains("--hidden"));
-    CHECK_THROWS_WITH(AceracOptions().activation("gelu").validate(),
-                      Catch::Contains("--activation") && Catch::Contains("gelu"));
+    CHECK_THROWS_WITH(AceracOptions().network(acerac::NetworkOptions().hidden({})).validate(),
+                      Catch::Contains("--hidden"));
+    CHECK_THROWS_WITH(AceracOptions().network(acerac::NetworkOptions().hidden({64, 0})).validate(),
+                      Catch::Contains("--hidden"));
+    CHECK_THROWS_WITH(
+        AceracOptions().network(acerac::NetworkOptions().activation("gelu")).validate(),
+        Catch::Contains("--activation") && Catch::Contains("gelu"));
     CHECK_THROWS_WITH(AceracOptions().adam_eps(0).validate(), Catch::Contains("--adam-eps"));
 }
 
@@ -204,7 +207,8 @@ TEST_CASE("ACERAC noise: any Markov process with its alpha in the densities; col
                           Case{NoiseOptions().noise("ar1").noise_alpha(0.8), 0.8},
                           Case{NoiseOptions().noise("ou").noise_theta(10), std::exp(-0.5)}}) {
         INFO(c.noise.noise());
-        auto agent = make_agent<AceracAgent>(ctx, AceracOptions().noise(c.noise).hidden({8}));
+        auto agent = make_agent<AceracAgent>(
+            ctx, AceracOptions().noise(c.noise).network(acerac::NetworkOptions().hidden({8})));
         CHECK(agent->loss_constants().alpha == Approx(c.alpha).epsilon(1e-12));
         CHECK(agent->noise().name() == c.noise.noise());
         // The window precisions are the process's own (row 1: the two-step prefix).
@@ -274,7 +278,8 @@ TEST_CASE("ACERAC acting: explore adds AR(1) noise and stores A(s); deterministi
           "[acerac][act]") {
     auto ctx = pendulum_context(3, 5);
     AceracOptions o;
-    o.hidden({16}).off_policy().buffer_size(100).learning_starts(10);
+    o.network().hidden({16});
+    o.off_policy().buffer_size(100).learning_starts(10);
     auto made_agent = make_agent<AceracAgent>(ctx, o), made_twin = make_agent<AceracAgent>(ctx, o);
     AceracAgent &agent = *made_agent, &twin = *made_twin;
     // Same weights for the twin.
@@ -318,7 +323,8 @@ TEST_CASE("ACERAC acting: explore adds AR(1) noise and stores A(s); deterministi
 TEST_CASE("ACERAC save/load: a loaded agent continues identically", "[acerac][checkpoint]") {
     auto ctx = pendulum_context(2, 3);
     AceracOptions o;
-    o.hidden({32, 32}).actor_lr(1e-3).critic_lr(1e-3);
+    o.network().hidden({32, 32});
+    o.actor_lr(1e-3).critic_lr(1e-3);
     o.off_policy().buffer_size(400).batch_size(16).learning_starts(40);
     auto made = make_agent<AceracAgent>(ctx, o);
     AceracAgent& agent = *made;
@@ -362,7 +368,8 @@ TEST_CASE("ACERAC update on two threads gives exactly the one-thread result", "[
     // The actor's and the critic's halves run concurrently with update_threads 2; nothing they
     // compute may depend on it (no shared state, no order effect).
     AceracOptions o;
-    o.hidden({64, 64}).off_policy().buffer_size(600).batch_size(64).learning_starts(50);
+    o.network().hidden({64, 64});
+    o.off_policy().buffer_size(600).batch_size(64).learning_starts(50);
     auto [serial, threaded] = acerac::testing::check_threads_identical<AceracAgent>(o);
     CHECK(acerac::testing::same_parameters(*serial->actor(), *threaded->actor()));
     CHECK(acerac::testing::same_parameters(*serial->critic(), *threaded->critic()));
@@ -373,7 +380,7 @@ TEST_CASE(
     "truncated bootstraps V(final obs)",
     "[acerac][truncation]") {
     AceracOptions o;
-    o.hidden({16});
+    o.network().hidden({16});
     o.off_policy().buffer_size(10).learning_starts(1);
     auto made = make_agent<AceracAgent>(pendulum_context(1, 2), o);
     AceracAgent& agent = *made;

@@ -140,7 +140,11 @@ double critic_objective(acerac::Mlp& critic, const algo::WindowBatch& w,
 
 AceracOptions noise_value_options() {
     AceracOptions o;
-    o.critic("noise-value").window_length(2).hidden({32, 32}).actor_lr(1e-3).critic_lr(1e-3);
+    o.critic("noise-value")
+        .window_length(2)
+        .network(acerac::NetworkOptions().hidden({32, 32}))
+        .actor_lr(1e-3)
+        .critic_lr(1e-3);
     o.off_policy().buffer_size(400).batch_size(16).learning_starts(40);
     return o;
 }
@@ -183,8 +187,10 @@ TEST_CASE("ACERAC critic option: value by default, noise-value accepted, anythin
         Catch::Contains("--critic must be value or noise-value") && Catch::Contains("nope"));
     // The critic W(s, u) takes the action-sized u beside the observation.
     auto ctx = acerac::testing::pendulum_context(1, 1);
-    auto nv = make_agent<AceracAgent>(ctx, AceracOptions().critic("noise-value").hidden({8}));
-    auto v = make_agent<AceracAgent>(ctx, AceracOptions().hidden({8}));
+    auto nv = make_agent<AceracAgent>(
+        ctx, AceracOptions().critic("noise-value").network(acerac::NetworkOptions().hidden({8})));
+    auto v =
+        make_agent<AceracAgent>(ctx, AceracOptions().network(acerac::NetworkOptions().hidden({8})));
     CHECK(nv->critic()->parameters()[0].size(1) == ctx.spec.obs_dim + ctx.spec.act_dim);
     CHECK(v->critic()->parameters()[0].size(1) == ctx.spec.obs_dim);
 }
@@ -255,7 +261,7 @@ TEST_CASE(
     "W(final obs, u)",
     "[acerac][noise-value][truncation]") {
     AceracOptions o;
-    o.critic("noise-value").hidden({16});
+    o.critic("noise-value").network(acerac::NetworkOptions().hidden({16}));
     o.off_policy().buffer_size(10).learning_starts(1);
     auto made = make_agent<AceracAgent>(acerac::testing::pendulum_context(1, 2), o);
     AceracAgent& agent = *made;

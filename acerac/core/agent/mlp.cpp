@@ -124,14 +124,13 @@ torch::Tensor fused_bias_tanh(const torch::Tensor& x, const torch::Tensor& bias)
     return FusedBiasTanh::apply(x, bias);
 }
 
-MlpOptions mlp_options(int64_t in, int64_t out, const std::vector<int64_t>& hidden,
-                       const std::string& activation, double normc_scale,
+MlpOptions mlp_options(int64_t in, int64_t out, const NetworkOptions& network, double normc_scale,
                        double output_normc_scale) {
     MlpOptions m;
     m.in = in;
     m.out = out;
-    m.hidden = hidden;
-    m.activation = parse_activation(activation);
+    m.hidden = network.hidden();
+    m.activation = parse_activation(network.activation());
     m.normc_scale = normc_scale;
     m.output_normc_scale = output_normc_scale;
     return m;

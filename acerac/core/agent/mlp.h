@@ -9,7 +9,20 @@
 #include <string>
 #include <vector>
 
+#include "acerac/core/agent/options.h"
+
 namespace acerac {
+
+// The hidden layers of an algorithm's networks, one options group for every agent:
+// ACERAC_OPTION_GROUP(NetworkOptions, network, NetworkOptions().activation("relu")).
+struct NetworkOptions {
+    ACERAC_OPTIONS_BEGIN;
+    ACERAC_OPTION(std::vector<int64_t>, hidden, (std::vector<int64_t>{256, 256}),
+                  "hidden layer sizes of every network", kNone, Rule::layer_sizes());
+    ACERAC_OPTION(std::string, activation, "tanh", "hidden activation", kNone,
+                  Rule::one_of({"relu", "tanh"}));
+    ACERAC_OPTIONS_END;
+};
 
 enum class Activation { kTanh, kRelu };
 // "tanh" or "relu"; throws std::invalid_argument naming the value.
@@ -27,11 +40,10 @@ struct MlpOptions {
     double output_normc_scale = -1.0;
 };
 
-// The options an agent's networks share: its `hidden` and `activation` options, and the
-// initialisation its paper uses (normc scale; 0 keeps LibTorch's default).
-MlpOptions mlp_options(int64_t in, int64_t out, const std::vector<int64_t>& hidden,
-                       const std::string& activation, double normc_scale = 1.0,
-                       double output_normc_scale = -1.0);
+// An MLP of an agent's network options, with the initialisation its paper uses (normc scale; 0
+// keeps LibTorch's default).
+MlpOptions mlp_options(int64_t in, int64_t out, const NetworkOptions& network,
+                       double normc_scale = 1.0, double output_normc_scale = -1.0);
 
 // Linear layers with activation between them and a linear output.
 class MlpImpl : public torch::nn::Module {

@@ -4,19 +4,10 @@
 
 #include <limits>
 
-#include "acerac/core/agent/option_checks.h"
 #include "acerac/core/base/memory_budget.h"
 #include "acerac/core/base/stop_signals.h"
 
 namespace acerac {
-
-void OffPolicyOptions::validate() const {
-    using option_checks::require_at_least;
-    require_at_least("buffer_size", buffer_size_, 1);
-    require_at_least("batch_size", batch_size_, 1);
-    require_at_least("learning_starts", learning_starts_, 0);
-    require_at_least("gradient_steps", gradient_steps_, 1);
-}
 
 namespace {
 

@@ -19,25 +19,19 @@
 namespace acerac {
 
 struct OffPolicyOptions {
-    TORCH_ARG(int64_t, buffer_size) = 1'000'000;  // replay capacity in transitions (papers: 1e6)
-    TORCH_ARG(int64_t, batch_size) = 256;         // minibatch rows per gradient step
-    TORCH_ARG(int64_t, learning_starts) = 1000;   // transitions stored before the first update
-    TORCH_ARG(int64_t, gradient_steps) = 1;       // gradient steps per environment step
-
-  public:  // TORCH_ARG leaves the members private
-    template <typename F>
-    void for_each_field(F&& f) {
-        f("buffer_size", buffer_size_, "replay capacity in transitions, all envs together",
-          TimeMeaning::kStepCount, {"memory", "memory_size"});
-        f("batch_size", batch_size_, "minibatch size (rows per gradient step)", TimeMeaning::kNone);
-        f("learning_starts", learning_starts_,
-          "transitions stored (all envs together) before the first gradient step",
-          TimeMeaning::kStepCount);
-        f("gradient_steps", gradient_steps_,
-          "gradient steps per environment step (N envs: N x this per vector step)",
-          TimeMeaning::kNone);
-    }
-    void validate() const;
+    ACERAC_OPTIONS_BEGIN;
+    ACERAC_OPTION(int64_t, buffer_size, 1'000'000,
+                  "replay capacity in transitions, all envs together (papers: 1e6)", kStepCount,
+                  Rule::at_least(1), "memory", "memory_size");
+    ACERAC_OPTION(int64_t, batch_size, 256, "minibatch size (rows per gradient step)", kNone,
+                  Rule::at_least(1));
+    ACERAC_OPTION(int64_t, learning_starts, 1000,
+                  "transitions stored (all envs together) before the first gradient step",
+                  kStepCount, Rule::at_least(0));
+    ACERAC_OPTION(int64_t, gradient_steps, 1,
+                  "gradient steps per environment step (N envs: N x this per vector step)", kNone,
+                  Rule::at_least(1));
+    ACERAC_OPTIONS_END;
 };
 
 class OffPolicyAgent : public LearningAgent {

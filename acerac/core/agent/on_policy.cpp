@@ -4,11 +4,7 @@
 
 #include <stdexcept>
 
-#include "acerac/core/agent/option_checks.h"
-
 namespace acerac {
-
-void OnPolicyOptions::validate() const { option_checks::require_at_least("horizon", horizon_, 1); }
 
 namespace {
 

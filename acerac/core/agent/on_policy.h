@@ -13,16 +13,11 @@
 namespace acerac {
 
 struct OnPolicyOptions {
-    TORCH_ARG(int64_t, horizon) = 2048;  // environment steps per update, all envs together
-
-  public:  // TORCH_ARG leaves the members private
-    template <typename F>
-    void for_each_field(F&& f) {
-        f("horizon", horizon_,
-          "environment steps per update, all envs together (a multiple of --num-envs)",
-          TimeMeaning::kStepCount);
-    }
-    void validate() const;
+    ACERAC_OPTIONS_BEGIN;
+    ACERAC_OPTION(int64_t, horizon, 2048,
+                  "environment steps per update, all envs together (a multiple of --num-envs)",
+                  kStepCount, Rule::at_least(1));
+    ACERAC_OPTIONS_END;
 };
 
 class OnPolicyAgent : public LearningAgent {

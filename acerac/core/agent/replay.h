@@ -61,9 +61,11 @@ class ReplayStorage {
 };
 
 // Row and env indices of sampled transitions.
+// Replay positions: storage rows and env columns, [B] each, or any two shapes that broadcast
+// (ACER's trajectories: rows [B, m] and env [B, 1] give fields [B, m, ...]).
 struct ReplayIndex {
-    torch::Tensor row;  // [B] int64
-    torch::Tensor env;  // [B] int64
+    torch::Tensor row;  // int64
+    torch::Tensor env;  // int64
 };
 
 // Uniform transitions over everything stored (SAC, TD3, ACER starting points). The generator is

@@ -99,40 +99,16 @@ void NoiseProcess::load(const TensorArchive& archive, const std::string& prefix)
 
 // =================================== options ===================================
 
-namespace {
-
-const char* const kProcesses = "white, ar1, ou, pink or colored";
-
-bool known_process(const std::string& name) {
-    return name == "white" || name == "ar1" || name == "ou" || name == "pink" || name == "colored";
-}
-
-}  // namespace
-
 bool is_markov_noise(const std::string& name) {
     return name == "white" || name == "ar1" || name == "ou";
 }
 
-void NoiseOptions::validate() const {
-    using option_checks::bad_flag;
-    if (!known_process(noise_))
-        bad_flag("noise", "'" + noise_ + "'", std::string("must be ") + kProcesses);
-    if (!unit_std_) option_checks::require_positive_finite("noise_std", noise_std_);
-    if (!(noise_alpha_ >= 0.0 && noise_alpha_ < 1.0)) {
-        bad_flag("noise_alpha", format_double(noise_alpha_), "must be in [0, 1)");
-    }
-    option_checks::require_positive_finite("noise_theta", noise_theta_);
-    if (!(noise_beta_ >= 0.0 && std::isfinite(noise_beta_))) {
-        bad_flag("noise_beta", format_double(noise_beta_), "must be >= 0 and finite");
-    }
+void NoiseOptions::check() const {
     if (noise_ == "pink" && noise_beta_ != 1.0) {
-        bad_flag("noise_beta", format_double(noise_beta_),
-                 "must be 1 with --noise pink (use --noise colored for other exponents)");
+        option_checks::bad_flag(
+            "noise_beta", format_double(noise_beta_),
+            "must be 1 with --noise pink (use --noise colored for other exponents)");
     }
-    if (noise_reset_ != "at-episode-start" && noise_reset_ != "never") {
-        bad_flag("noise_reset", "'" + noise_reset_ + "'", "must be at-episode-start or never");
-    }
-    option_checks::require_at_least("noise_chunk", noise_chunk_, 0);
 }
 
 NoiseReset NoiseOptions::reset_rule() const {

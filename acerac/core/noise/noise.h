@@ -84,20 +84,10 @@ class NoiseProcess {
     int64_t started_ = 0;
 };
 
-// The noise options every algorithm composes (TORCH_ARG(NoiseOptions, noise), like
-// OffPolicyOptions). The last three members are not options: each algorithm sets them in its
+// The noise options every algorithm composes (ACERAC_OPTION_GROUP(NoiseOptions, noise, ...), like
+// OffPolicyOptions). The first three members are not options: each algorithm sets them in its
 // defaults to say how it uses the process.
 struct NoiseOptions {
-    TORCH_ARG(std::string, noise) = "white";  // white | ar1 | ou | pink | colored
-    TORCH_ARG(double, noise_std) = 1.0;       // σ, normalised action units
-    TORCH_ARG(double, noise_alpha) = 0.5;     // ar1: per-step autocorrelation α
-    // ou: rate θ in 1/s; 42/s gives α = exp(−42 · 0.0165) = 0.50 at the Bullet envs' 60.6 Hz,
-    // ACERAC's α, and keeps that meaning at any --time-scale.
-    TORCH_ARG(double, noise_theta) = 42.0;
-    TORCH_ARG(double, noise_beta) = 1.0;                       // colored: power ∝ 1/f^β
-    TORCH_ARG(std::string, noise_reset) = "at-episode-start";  // or never
-    TORCH_ARG(int64_t, noise_chunk) = 0;                       // FFT chunk; 0 = episode length
-
     // σ is the policy's own (learned) std, which scales unit-variance ε: SAC, PPO. Then σ = 1
     // and --noise-std is not offered.
     TORCH_ARG(bool, unit_std) = false;
@@ -109,41 +99,35 @@ struct NoiseOptions {
     TORCH_ARG(Text, noise_help) =
         "exploration noise process: white, ar1, ou, pink or colored (docs/noise.md)";
 
-  public:  // TORCH_ARG leaves the members private
-    template <typename F>
-    void for_each_field(F&& f) {
-        using T = TimeMeaning;
-        f("noise", noise_, noise_help_, T::kNone);
-        if (!unit_std_) {
-            f("noise_std", noise_std_,
-              "stationary standard deviation sigma of the exploration noise, normalised units",
-              T::kNone, {"sigma", "action_std"});
-        }
-        if (old_name_alpha_) {
-            f("noise_alpha", noise_alpha_, kAlphaHelp, T::kNoiseCorrelation, {"alpha"});
-        } else {
-            f("noise_alpha", noise_alpha_, kAlphaHelp, T::kNoiseCorrelation);
-        }
-        f("noise_theta", noise_theta_,
-          "--noise ou: mean-reversion rate theta in 1/s, alpha = exp(-theta * control dt)",
-          T::kNone);
-        f("noise_beta", noise_beta_,
-          "--noise colored: power spectrum ~ 1/f^beta (0 white, 1 pink, 2 red)", T::kNone);
-        f("noise_reset", noise_reset_,
-          "when the noise restarts from its stationary law: at-episode-start or never", T::kNone);
-        f("noise_chunk", noise_chunk_,
-          "--noise pink/colored: FFT chunk length in steps (0 = the env's episode length)",
-          T::kStepCount);
-    }
-    // Throws std::invalid_argument naming the flag and the bad value.
-    void validate() const;
+    ACERAC_OPTIONS_BEGIN;
+    ACERAC_OPTION(std::string, noise, "white", noise_help_, kNone,
+                  Rule::one_of({"white", "ar1", "ou", "pink", "colored"}));
+    ACERAC_OPTION_IF(!unit_std_, double, noise_std, 1.0,
+                     "stationary standard deviation sigma of the exploration noise, normalised "
+                     "units",
+                     kNone, Rule::positive_finite(), "sigma", "action_std");
+    ACERAC_OPTION(double, noise_alpha, 0.5, "--noise ar1: per-step autocorrelation alpha",
+                  kNoiseCorrelation, Rule::below_one(), old_name_alpha_ ? "alpha" : nullptr);
+    // 42/s gives α = exp(−42 · 0.0165) = 0.50 at the Bullet envs' 60.6 Hz, ACERAC's α, and keeps
+    // that meaning at any --time-scale.
+    ACERAC_OPTION(double, noise_theta, 42.0,
+                  "--noise ou: mean-reversion rate theta in 1/s, alpha = exp(-theta * control dt)",
+                  kNone, Rule::positive_finite());
+    ACERAC_OPTION(double, noise_beta, 1.0,
+                  "--noise colored: power spectrum ~ 1/f^beta (0 white, 1 pink, 2 red)", kNone,
+                  Rule::non_negative_finite());
+    ACERAC_OPTION(std::string, noise_reset, "at-episode-start",
+                  "when the noise restarts from its stationary law", kNone,
+                  Rule::one_of({"at-episode-start", "never"}));
+    ACERAC_OPTION(int64_t, noise_chunk, 0,
+                  "--noise pink/colored: FFT chunk length in steps (0 = the env's episode length)",
+                  kStepCount, Rule::at_least(0));
+    ACERAC_OPTIONS_END;
+
+    void check() const;  // pink has beta 1
 
     double sigma() const { return unit_std_ ? 1.0 : noise_std_; }
     NoiseReset reset_rule() const;  // after validate()
-
-  private:
-    static constexpr const char* kAlphaHelp =
-        "--noise ar1: per-step autocorrelation alpha in [0, 1)";
 };
 
 // True for the Markov processes (white, ar1, ou), whose windows have exact conditionals.

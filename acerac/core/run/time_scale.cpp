@@ -7,22 +7,6 @@
 
 namespace acerac {
 
-const char* to_string(TimeMeaning meaning) {
-    switch (meaning) {
-        case TimeMeaning::kNone:
-            return "none";
-        case TimeMeaning::kStepCount:
-            return "step count";
-        case TimeMeaning::kDiscount:
-            return "discount";
-        case TimeMeaning::kTraceDecay:
-            return "trace decay";
-        case TimeMeaning::kNoiseCorrelation:
-            return "noise correlation";
-    }
-    return "?";
-}
-
 int checked_time_scale(int64_t k) {
     if (k < 1 || k > kMaxTimeScale) {
         throw std::invalid_argument("--time-scale must be in [1, " + std::to_string(kMaxTimeScale) +

@@ -19,26 +19,7 @@
 
 namespace acerac {
 
-void TrainOptions::validate() const {
-    using option_checks::require_at_least;
-    using option_checks::require_at_most;
-    require_at_least("steps", steps_, 0);
-    require_at_least("seed", seed_, 0);
-    require_at_least("eval_every", eval_every_, 1);
-    require_at_least("eval_episodes", eval_episodes_, 1);
-    require_at_least("num_envs", num_envs_, 1);
-    require_at_least("env_threads", env_threads_, 1);
-    require_at_least("update_threads", update_threads_, 1);
-    require_at_least("log_every", log_every_, 1);
-    require_at_least("checkpoint_every", checkpoint_every_, 0);
-    checked_time_scale(time_scale_);
-    require_at_least("record_every", record_every_, 0);
-    // Upper bounds keep every count within what the loop computes with (an int per env slot,
-    // a thread per env or update worker, 1000 x finer steps at most) before the memory budget.
-    require_at_most("num_envs", num_envs_, kMaxEnvs);
-    require_at_most("eval_episodes", eval_episodes_, kMaxEnvs);
-    require_at_most("env_threads", env_threads_, kMaxThreads);
-    require_at_most("update_threads", update_threads_, kMaxThreads);
+void TrainOptions::check() const {
     if (steps_ > 0 && steps_ < num_envs_) {
         // One vector step advances every env: fewer steps than envs cannot be counted exactly.
         throw std::invalid_argument(
@@ -49,10 +30,6 @@ void TrainOptions::validate() const {
         throw std::invalid_argument("--record-every must be a multiple of --eval-every (got " +
                                     std::to_string(record_every_) + " and " +
                                     std::to_string(eval_every_) + ")");
-    }
-    if (!(smoothness_cutoff_hz_ > 0)) {
-        throw std::invalid_argument("--smoothness-cutoff-hz must be > 0 (got " +
-                                    format_double(smoothness_cutoff_hz_) + ")");
     }
 }
 

@@ -45,7 +45,11 @@ acer::Trajectories windows(const ReplayStorage& s, std::vector<int64_t> starts, 
 // Everything else is the appendix's.
 AcerOptions pendulum_options() {
     AcerOptions o;
-    o.actor_lr(3e-4).critic_lr(1e-3).hidden({64, 64}).reward_scale(0.1).bound_penalty(0.1);
+    o.actor_lr(3e-4)
+        .critic_lr(1e-3)
+        .network(acerac::NetworkOptions().hidden({64, 64}))
+        .reward_scale(0.1)
+        .bound_penalty(0.1);
     return o;
 }
 

@@ -134,7 +134,7 @@ TEST_CASE("SAC options reject bad values naming the flag", "[sac]") {
     CHECK_THROWS_WITH(SacOptions().lr(-1).validate(), Contains("--lr"));
     CHECK_THROWS_WITH(SacOptions().off_policy(acerac::OffPolicyOptions().batch_size(0)).validate(),
                       Contains("--batch-size"));
-    CHECK_THROWS_WITH(SacOptions().activation("gelu").validate(),
+    CHECK_THROWS_WITH(SacOptions().network(acerac::NetworkOptions().activation("gelu")).validate(),
                       Contains("--activation") && Contains("gelu"));
     CHECK_THROWS_WITH(SacOptions().gamma(1.5).validate(), Contains("--gamma"));
     CHECK_THROWS_WITH(SacOptions().update_order("parallel").validate(),
@@ -216,20 +216,10 @@ TEST_CASE("SAC critic target on a hand-built replay: terminated stops, truncated
     options.reward_scale(2.0).gamma(0.9);
     options.off_policy().learning_starts(2).batch_size(2);
     auto agent = acerac::make_agent<SacAgent>(acerac::testing::pendulum_context(1, 4), options);
-    const auto batches =
-        acerac::testing::feed(*agent, {{1.5f, true, false, true}, {-0.5f, false, true, false}}, 3);
-    // The replay holds the two rows with their flags apart.
-    const auto& replay = agent->replay();
-    CHECK(replay.field("terminated")[0][0].item<bool>());
-    CHECK_FALSE(replay.field("truncated")[0][0].item<bool>());
-    CHECK_FALSE(replay.field("terminated")[1][0].item<bool>());
-    CHECK(replay.field("truncated")[1][0].item<bool>());
-    const torch::Tensor reward = replay.field("reward").narrow(0, 0, 2).squeeze(1);
-    const torch::Tensor next_obs = replay.field("next_obs").narrow(0, 0, 2).squeeze(1);
-    const torch::Tensor terminated = replay.field("terminated").narrow(0, 0, 2).squeeze(1);
+    const auto rows = acerac::testing::feed_terminated_then_truncated(*agent, 3);
+    const torch::Tensor &reward = rows.reward, &next_obs = rows.next_obs;
     torch::Generator g1 = at::detail::createCPUGenerator(5), g2 = at::detail::createCPUGenerator(5);
-    const torch::Tensor y =
-        agent->critic_target(reward, next_obs, terminated.to(torch::kFloat32), g1);
+    const torch::Tensor y = agent->critic_target(reward, next_obs, rows.terminated, g1);
     // Independently: next action from the same noise, soft value from the target critics.
     torch::NoGradGuard no_grad;
     auto [mean, log_std] = agent->actor()->forward(next_obs);

@@ -80,18 +80,10 @@ TEST_CASE("TD3 critic target on a hand-built replay: terminated stops, truncated
     options.gamma(0.9).target_noise_std(1.0).target_noise_clip(0.3);  // so the clip acts
     options.off_policy().learning_starts(2).batch_size(2);
     auto agent = acerac::make_agent<Td3Agent>(acerac::testing::pendulum_context(1, 4), options);
-    acerac::testing::feed(*agent, {{1.5f, true, false, true}, {-0.5f, false, true, false}}, 3);
-    const auto& replay = agent->replay();
-    CHECK(replay.field("terminated")[0][0].item<bool>());
-    CHECK_FALSE(replay.field("truncated")[0][0].item<bool>());
-    CHECK_FALSE(replay.field("terminated")[1][0].item<bool>());
-    CHECK(replay.field("truncated")[1][0].item<bool>());
-    const torch::Tensor reward = replay.field("reward").narrow(0, 0, 2).squeeze(1);
-    const torch::Tensor next_obs = replay.field("next_obs").narrow(0, 0, 2).squeeze(1);
-    const torch::Tensor terminated = replay.field("terminated").narrow(0, 0, 2).squeeze(1);
+    const auto rows = acerac::testing::feed_terminated_then_truncated(*agent, 3);
+    const torch::Tensor &reward = rows.reward, &next_obs = rows.next_obs;
     torch::Generator g1 = at::detail::createCPUGenerator(5), g2 = at::detail::createCPUGenerator(5);
-    const torch::Tensor y =
-        agent->critic_target(reward, next_obs, terminated.to(torch::kFloat32), g1);
+    const torch::Tensor y = agent->critic_target(reward, next_obs, rows.terminated, g1);
 
     // Independently, element by element: a~ = clip(pi'(s') + clip(eps, -c, c), -1, 1).
     torch::NoGradGuard no_grad;
@@ -210,8 +202,9 @@ TEST_CASE("TD3 options reject bad values naming the flag", "[td3]") {
     CHECK_THROWS_WITH(Td3Options().noise(acerac::NoiseOptions().noise_std(-0.1)).validate(),
                       Contains("--noise-std"));
     CHECK_THROWS_WITH(Td3Options().gamma(1.5).validate(), Contains("--gamma"));
-    CHECK_THROWS_WITH(Td3Options().hidden({}).validate(), Contains("--hidden"));
-    CHECK_THROWS_WITH(Td3Options().activation("gelu").validate(),
+    CHECK_THROWS_WITH(Td3Options().network(acerac::NetworkOptions().hidden({})).validate(),
+                      Contains("--hidden"));
+    CHECK_THROWS_WITH(Td3Options().network(acerac::NetworkOptions().activation("gelu")).validate(),
                       Contains("--activation") && Contains("gelu"));
     CHECK_THROWS_WITH(Td3Options().off_policy(acerac::OffPolicyOptions().batch_size(0)).validate(),
                       Contains("--batch-size"));

@@ -9,25 +9,14 @@
 namespace toy {
 
 struct ToyOptions {
-    TORCH_ARG(acerac::OnPolicyOptions, on_policy) = acerac::OnPolicyOptions().horizon(200);
-    TORCH_ARG(double, gamma) = 0.95;     // discount of the returns-to-go
-    TORCH_ARG(double, lr) = 1e-3;        // Adam step-size
-    TORCH_ARG(double, noise_std) = 0.5;  // exploration std, normalised action units
-
-  public:
-    template <typename F>
-    void for_each_field(F&& f) {
-        using T = acerac::TimeMeaning;
-        on_policy_.for_each_field(f);
-        f("gamma", gamma_, "discount factor", T::kDiscount);
-        f("lr", lr_, "Adam step-size", T::kNone);
-        f("noise_std", noise_std_, "Gaussian exploration std", T::kNone);
-    }
-    void validate() const {
-        on_policy_.validate();
-        if (!(lr_ > 0)) throw std::invalid_argument("--lr must be > 0");
-        if (!(noise_std_ > 0)) throw std::invalid_argument("--noise-std must be > 0");
-    }
+    ACERAC_OPTIONS_BEGIN;
+    ACERAC_OPTION_GROUP(acerac::OnPolicyOptions, on_policy, acerac::OnPolicyOptions().horizon(200));
+    ACERAC_OPTION(double, gamma, 0.95, "discount of the returns-to-go", kDiscount,
+                  acerac::Rule::unit());
+    ACERAC_OPTION(double, lr, 1e-3, "Adam step-size", kNone, acerac::Rule::positive());
+    ACERAC_OPTION(double, noise_std, 0.5, "Gaussian exploration std, normalised action units",
+                  kNone, acerac::Rule::positive());
+    ACERAC_OPTIONS_END;
 };
 
 class ToyAgent : public acerac::OnPolicyAgent {
