@@ -4,9 +4,11 @@ of every algorithm's return (ours: mean ± sd over the seeds that finished, and 
 next to the published one at 0.25M steps (mean ± its spread), the ratio, and a mark when ours
 lies outside the published mean ± 2 spreads.
 
-Our value per seed is computed as the published number was: when the published row's protocol
-says "the mean of the evaluations in (budget - W, budget]" (RLlib's baselines), the mean of our
-evaluations in that window; otherwise the evaluation at the budget.
+Our value per seed is computed as the published number was, by the rule scripts/plot --published
+uses too (scripts/published_rule.py): when the published row's protocol says "the mean of the
+evaluations in (budget - W, budget]" (RLlib's baselines), the mean of our evaluations in that
+window; otherwise the evaluation at the budget (interpolated between the two around it when
+none falls on it).
 
   experiments/evidence_tables.py                 # print the tables
   experiments/evidence_tables.py --budget 500000 # another budget (the 3M PPO runs)
@@ -17,8 +19,11 @@ import glob
 import math
 import os
 import re
+import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import published_rule  # noqa: E402  (the rule ours is read by, shared with scripts/plot)
 EVIDENCE = os.path.join(ROOT, "experiments", "results", "evidence")
 REDUCED = os.path.join(ROOT, "experiments", "results", "reduced_scale")
 PUBLISHED = os.path.join(ROOT, "experiments", "published")
@@ -65,17 +70,18 @@ def published_row(file, algo, env, budget):
     return None
 
 
+def bad_input(message):
+    print(f"evidence_tables.py: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
 def value_at(evals, budget, protocol):
-    """Our return at `budget` as the published protocol took it; None before the budget."""
-    if not evals or evals[-1][0] < budget:
-        return None
-    window = re.search(r"\(budget - (\d+), budget\]", protocol or "")
-    if window:
-        lo = budget - float(window.group(1))
-        inside = [v for s, v in evals if lo < s <= budget]
-        return sum(inside) / len(inside) if inside else None
-    at = [v for s, v in evals if s == budget]
-    return at[0] if at else None
+    """Our return at `budget` as the published protocol took it; None before the budget. A
+    protocol whose window the rule cannot read stops the tables with one line, not a guess."""
+    try:
+        return published_rule.our_value(protocol, budget, evals)
+    except published_rule.ProtocolError as e:
+        bad_input(str(e))
 
 
 def mean_sd(values):

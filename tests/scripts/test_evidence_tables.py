@@ -1,13 +1,15 @@
 #!/usr/bin/python3
 """experiments/evidence_tables.py against an independent reading of the committed runs: every
 "ours" cell of the RLlib rows is the mean over seeds of each run's mean evaluation in
-(150000, 250000] (RLlib's published protocol), and every ACERAC cell the evaluation at 250000."""
+(150000, 250000] (RLlib's published protocol), and every ACERAC cell the evaluation at 250000;
+scripts/plot --published prints the same values for the same runs."""
 import csv
 import glob
 import os
 import re
 import subprocess
 import sys
+import tempfile
 
 from script_checks import ROOT, Checks
 
@@ -50,4 +52,27 @@ for env, text in tables.items():
               f"{env} acerac noise-value seed 0: {want} in {line}")
         cells += 1
 check(cells >= 4, f"{cells} cells compared")
+
+# scripts/plot --published reads the same committed runs by the same rule
+# (scripts/published_rule.py): its ours (one decimal) rounds to the evidence table's (none).
+labels = {"sac": "SAC (rllib set)", "ppo": "PPO (rllib set)",
+          "acerac": "ACERAC (noise-value critic)"}
+agreed = 0
+with tempfile.TemporaryDirectory() as tmp:
+    for folder in ("evidence/rllib", "reduced_scale/noise-value"):
+        res = subprocess.run([os.path.join(ROOT, "scripts", "plot"),
+                              os.path.join(ROOT, "experiments/results", folder), "--published",
+                              "--out", tmp], capture_output=True, text=True)
+        check(res.returncode == 0, f"plot --published {folder} exits 0 ({res.stderr.strip()})")
+        for line in res.stdout.splitlines():
+            f = line.split()
+            if len(f) > 11 and f[1] in labels and f[2] == "250000" and f[5] == "±" and \
+                    ("Ray RLlib" in line or "authors' TF2 code" in line):
+                row = next(l for l in tables[f[0]].splitlines()
+                           if l.startswith(f"| {labels[f[1]]} |"))
+                ours = row.split("|")[2].strip().split(" ")[0]
+                check(abs(float(f[4]) - float(ours)) <= 0.55,
+                      f"plot and evidence_tables agree on {f[0]} {f[1]}: {f[4]} ~ {ours}")
+                agreed += 1
+check(agreed >= 4, f"{agreed} cells of plot and evidence_tables compared")
 sys.exit(check.exit_code())

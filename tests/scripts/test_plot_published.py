@@ -5,11 +5,17 @@ PNG is written (and differs from the plot without --published); every row of
 experiments/published/*.csv has all provenance columns filled; a CSV missing one is refused.
 Runs at --time-scale K (config.ini, or a sweep's <algo>_ts<K> folder) get the published rows of
 time scale K only, converted to our reward scale (× reward_divisor / K); the stored RLlib cells
-and the finer-time 3M-equivalent cells equal the study's numbers."""
+and the finer-time 3M-equivalent cells equal the study's numbers. Ours is read by each row's rule:
+the mean of the evaluations in (budget - W, budget] when its protocol says so (W read from the
+text), else the value at the budget (interpolated off the evaluation grid); a window the rule
+cannot read is refused; experiments/evidence_tables.py gives the same values for the same runs."""
+import contextlib
 import csv
 import glob
 import importlib.util
+import io
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -49,14 +55,18 @@ def published_rows():
 
 
 def published(env, algo, budget, implementation):
-    """The published mean on our reward scale; algo `<a>_ts<K>` picks the rows of time scale K."""
+    """(published mean on our reward scale, how ours is read: "at B" or "mean over (B - W, B]"
+    from the row's protocol); algo `<a>_ts<K>` picks the rows of time scale K."""
     base, scale = (algo.rsplit("_ts", 1)[0], int(algo.rsplit("_ts", 1)[1])) if "_ts" in algo \
         else (algo, 1)
     for r in published_rows():
         if (r["env"], r["algo"], int(r["budget_steps"]), int(r["time_scale"])) == \
                 (env, base, budget, scale) and \
                 implementation in r["implementation"] + " / " + r["variant"]:
-            return float(r["return_mean"]) * float(r["reward_divisor"]) / scale
+            window = re.search(r"\(budget - (\d+), budget\]", r["protocol"])
+            rule = (f"mean over ({budget - int(window.group(1))}, {budget}]" if window
+                    else f"at {budget}")
+            return float(r["return_mean"]) * float(r["reward_divisor"]) / scale, rule
     raise KeyError((env, algo, budget, implementation))
 
 
@@ -143,15 +153,19 @@ write_results(f"{sweep}/Hopper/acerac/seed0", [(0, 20), (250000, 900), (500000, 
                                                 (1000000, 1800)])
 write_results(f"{sweep}/Hopper/acerac/seed1", [(0, 10), (300000, 610), (600000, 1210),
                                                 (900000, 1510), (1200000, 2110)])
-# Hopper sac reaches 1M, not 3M: RLlib and SB3 at 1M only.
+# Hopper sac reaches 1M, not 3M: RLlib and SB3 at 1M only. RLlib's rows are per-run means over
+# (budget - 100000, budget]: at 250k and 500k that window holds no evaluation, so no row.
 write_results(f"{sweep}/Hopper/sac/seed0", [(0, 15), (1000000, 2000)])
 write_results(f"{sweep}/Hopper/sac/seed1", [(0, 15), (1000000, 1600)])
-# Ant ppo reaches 2M (PyBullet id as folder name): RLlib 1M, SB3 Gaussian and gSDE 2M.
+# Ant ppo reaches 2M (PyBullet id as folder name): RLlib 1M (not 250k, 500k: empty windows), SB3
+# Gaussian and gSDE 2M.
 write_results(f"{sweep}/AntBulletEnv-v0/ppo/seed0", [(0, 400), (1000000, 1200), (2000000, 2000)])
 write_results(f"{sweep}/AntBulletEnv-v0/ppo/seed1", [(0, 400), (1000000, 1000), (2000000, 2400)])
 # Time scale 3 (the sweep's acerac_ts3): the TS3 rows only, at 750k TS3 steps (0.25M x 3);
-# the authors' TS3 reward is / 3 as ours, so the published number is unchanged.
-write_results(f"{sweep}/Hopper/acerac_ts3/seed0", [(0, 10), (1000000, 500)])
+# the authors' TS3 reward is / 3 as ours, so the published number is unchanged. Those rows are
+# window means over (budget - 300000, budget]: 500k and 700k, not the value at 750k (416.7).
+write_results(f"{sweep}/Hopper/acerac_ts3/seed0", [(0, 10), (500000, 200), (700000, 400),
+                                                    (1000000, 500)])
 # Time scale 10 SAC (RLlib divides the TS10 reward by 10, as ours): 2.5M TS10 steps (0.25M x 10).
 write_results(f"{sweep}/Hopper/sac_ts10/seed0", [(0, 10), (2500000, 600)])
 
@@ -159,32 +173,34 @@ expected = {  # (env, algo, budget, source) -> our per-seed returns, by hand
     ("Hopper", "acerac", 250000, "authors"): [900, 10 + (610 - 10) * 250 / 300],
     ("Hopper", "acerac", 500000, "authors"): [1500, 610 + (1210 - 610) * 200 / 300],
     ("Hopper", "acerac", 1000000, "authors"): [1800, 1510 + (2110 - 1510) * 100 / 300],
-    ("Hopper", "acerac_ts3", 750000, "authors"): [10 + (500 - 10) * 0.75],
+    ("Hopper", "acerac_ts3", 750000, "authors"): [(200 + 400) / 2],
     ("Hopper", "sac_ts10", 2500000, "RLlib"): [600],
-    ("Hopper", "sac", 250000, "RLlib"): [15 + 1985 * 0.25, 15 + 1585 * 0.25],
-    ("Hopper", "sac", 500000, "RLlib"): [15 + 1985 * 0.5, 15 + 1585 * 0.5],
     ("Hopper", "sac", 1000000, "RLlib"): [2000, 1600],
     ("Hopper", "sac", 1000000, "Stable-Baselines3"): [2000, 1600],
-    ("AntBulletEnv-v0", "ppo", 250000, "RLlib"): [600, 550],
-    ("AntBulletEnv-v0", "ppo", 500000, "RLlib"): [800, 700],
     ("AntBulletEnv-v0", "ppo", 1000000, "RLlib"): [1200, 1000],
     ("AntBulletEnv-v0", "ppo", 2000000, "Gaussian"): [2000, 2400],
     ("AntBulletEnv-v0", "ppo", 2000000, "gSDE"): [2000, 2400],
 }
 
 
+TABLE_ROW = re.compile(r"(\S+) +(\S+) +(\d+) +(\d+) +(\S+) ± (\S+) +(\S+) ± (\S+) +(\S+)  "
+                       r"(?:(at \d+|mean over \(\d+, \d+\]) +)?(.*)")
+
+
 def parse_table(text):
-    """Rows of the ratio table: env algo budget seeds mean ± sd pub ± spread ratio source..."""
+    """Rows of the ratio table: env algo budget seeds mean ± sd pub ± spread ratio, how ours was
+    read ("at B" or "mean over (B - W, B]"; None from a table without that column), source..."""
     rows, on = [], False
     for line in text.splitlines():
         if line.startswith("ours / published"):
             on = True
             continue
-        f = line.split()
-        if on and len(f) >= 11 and f[2].isdigit() and f[5] == "±" and f[8] == "±":
+        m = TABLE_ROW.fullmatch(line) if on else None
+        if m:
+            f = m.groups()
             rows.append({"env": f[0], "algo": f[1], "budget": int(f[2]), "seeds": int(f[3]),
-                         "mean": float(f[4]), "sd": float(f[6]), "pub": float(f[7]),
-                         "ratio": f[10], "source": " ".join(f[11:])})
+                         "mean": float(f[4]), "sd": float(f[5]), "pub": float(f[6]),
+                         "ratio": f[8], "rule": f[9], "source": f[10]})
     return rows
 
 
@@ -199,14 +215,14 @@ def compare(rows, expected, what):
             continue
         r = hit[0]
         seen.add(id(r))
-        pub = published("Ant" if env.startswith("Ant") else env, algo, budget, src)
-        mean, sd = statistics.mean(ours), statistics.pstdev(ours)
+        pub, rule = published("Ant" if env.startswith("Ant") else env, algo, budget, src)
+        mean, sd = statistics.mean(ours), (statistics.stdev(ours) if len(ours) > 1 else 0.0)
         ok = (r["seeds"] == len(ours) and abs(r["mean"] - mean) < 0.06 and
               abs(r["sd"] - sd) < 0.06 and abs(r["pub"] - pub) < 0.06 and
-              abs(float(r["ratio"]) - mean / pub) < 6e-4)
-        check(ok, f"{what}: {env} {algo} {budget} {src}: ours {mean:.1f} ± {sd:.1f} / "
-                  f"published {pub:.0f} = {mean / pub:.3f} (printed {r['mean']} ± {r['sd']} / "
-                  f"{r['pub']} = {r['ratio']})")
+              abs(float(r["ratio"]) - mean / pub) < 6e-4 and r["rule"] == rule)
+        check(ok, f"{what}: {env} {algo} {budget} {src}: ours ({rule}) {mean:.1f} ± {sd:.1f} / "
+                  f"published {pub:.0f} = {mean / pub:.3f} (printed ({r['rule']}) {r['mean']} ± "
+                  f"{r['sd']} / {r['pub']} = {r['ratio']})")
     extra = [r for r in rows if id(r) not in seen]
     check(not extra, f"{what}: no other rows (unreached budgets, other algos) printed: {extra}")
 
@@ -278,6 +294,141 @@ got1 = plot.published_comparisons(plot.load_runs(single), rows)
 check([(a, r["time_scale"], r["budget_steps"], r["return_mean"]) for _, a, r, _ in got1] ==
       [("acer", 1, b, stored[b]) for b in (250000, 500000)],
       "time-scale-1 run: the time-scale-1 rows, numbers as stored")
+
+# --- the rule ours is read by: a window protocol's mean vs a point protocol's value at the budget.
+# Two loose run folders (Hopper sac, config.ini) on a rising curve, evaluated off the budget's grid.
+rule_dir = f"{tmp}/rule"
+curve_a = [(s, (s / 1000) ** 2 / 50) for s in range(0, 270001, 30000)]
+curve_b = [(s, 3 * s / 1000 + (100 if s // 20000 % 2 else 0)) for s in range(0, 260001, 20000)]
+for name, points in (("a", curve_a), ("b", curve_b)):
+    write_results(f"{rule_dir}/runs/{name}", points)
+    with open(f"{rule_dir}/runs/{name}/config.ini", "w") as f:
+        f.write(f'algo = "sac"\nenv = "Hopper"\nsteps = {points[-1][0]}\n')
+
+
+def write_published(folder, name, rows):
+    """A published CSV of (env, algo, implementation, protocol, budget, mean) rows."""
+    os.makedirs(folder, exist_ok=True)
+    with open(os.path.join(folder, name), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(COLUMNS)
+        for env, algo, implementation, protocol, budget, mean in rows:
+            w.writerow([env, algo, "test variant", implementation, "this test", 5, protocol, 1, 1,
+                        budget, mean, 50, "sample sd (n-1) across runs"])
+
+
+WINDOW_100K = "PyBullet; per run the mean of the evaluations in (budget - 100000, budget]"
+WINDOW_50K = "PyBullet; per run the mean of the evaluations in (budget - 50000, budget]"
+POINT = "PyBullet; deterministic evaluation every 10000 steps"
+write_published(f"{rule_dir}/pub", "rules.csv",
+                [("Hopper", "sac", "Window Lab", WINDOW_100K, 250000, 1000),
+                 ("Hopper", "sac", "Narrow Lab", WINDOW_50K, 240000, 1000),
+                 ("Hopper", "sac", "Point Lab", POINT, 250000, 1000)])
+
+
+def by_hand_window(points, lo, hi):
+    total, n = 0.0, 0
+    for step, value in points:
+        if lo < step <= hi:
+            total, n = total + value, n + 1
+    return total / n
+
+
+def by_hand_at(points, budget):
+    """The value at budget, else on the line between the evaluations just before and after."""
+    before = max(p for p in points if p[0] <= budget)
+    after = min(p for p in points if p[0] >= budget)
+    if before[0] == after[0]:
+        return before[1]
+    return before[1] + (after[1] - before[1]) * (budget - before[0]) / (after[0] - before[0])
+
+
+rule_expected = {  # (source) -> (budget, per-seed values, rule printed)
+    "Window Lab": (250000, [by_hand_window(c, 150000, 250000) for c in (curve_a, curve_b)],
+                   "mean over (150000, 250000]"),
+    "Narrow Lab": (240000, [by_hand_window(c, 190000, 240000) for c in (curve_a, curve_b)],
+                   "mean over (190000, 240000]"),
+    "Point Lab": (250000, [by_hand_at(c, 250000) for c in (curve_a, curve_b)], "at 250000"),
+}
+check(all(abs(statistics.mean(rule_expected[w][1]) - statistics.mean(rule_expected["Point Lab"][1]))
+          > 10 for w in ("Window Lab", "Narrow Lab")),
+      "the test's window means differ from the value at the budget (so the rule matters)")
+res = run([f"{rule_dir}/runs", "--published", "--published-dir", f"{rule_dir}/pub",
+           "--out", f"{rule_dir}/out"])
+check(res.returncode == 0, f"plot --published on the rule runs exits 0 ({res.stderr.strip()})")
+printed = parse_table(res.stdout)
+for src, (budget, ours, rule) in rule_expected.items():
+    hit = [r for r in printed if src in r["source"]]
+    mean, sd = statistics.mean(ours), (statistics.stdev(ours) if len(ours) > 1 else 0.0)
+    check(len(hit) == 1 and hit[0]["budget"] == budget and hit[0]["seeds"] == 2 and
+          abs(hit[0]["mean"] - mean) < 0.06 and abs(hit[0]["sd"] - sd) < 0.06 and
+          hit[0]["rule"] == rule,
+          f"rule: {src} at {budget}: ours ({rule}) {mean:.1f} ± {sd:.1f}, printed {hit}")
+check(len(printed) == len(rule_expected), f"rule: one row per published row ({len(printed)})")
+# A window the rule cannot read stops plot with one line naming the CSV line (exit 2).
+write_published(f"{rule_dir}/badpub", "bad.csv",
+                [("Hopper", "sac", "Point Lab", POINT, 250000, 1000),
+                 ("Hopper", "sac", "Vague Lab", "per run the mean over a trailing window of 100k "
+                  "steps", 250000, 1000)])
+res = run([f"{rule_dir}/runs", "--published", "--published-dir", f"{rule_dir}/badpub",
+           "--out", f"{rule_dir}/badout"])
+check(res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1 and
+      "bad.csv:3:" in res.stderr and "window" in res.stderr,
+      f"an unreadable window is refused in one line: {res.stderr.strip()}")
+
+# experiments/evidence_tables.py gives the same per-seed values for the same runs and rows: its
+# function on each results.csv, and its printed table over the runs laid out as its evidence set.
+evidence_loader = SourceFileLoader("evidence_tables",
+                                   os.path.join(ROOT, "experiments", "evidence_tables.py"))
+evidence = importlib.util.module_from_spec(
+    importlib.util.spec_from_loader("evidence_tables", evidence_loader))
+evidence_loader.exec_module(evidence)
+rule_rows = plot.load_published(f"{rule_dir}/pub")
+same = []
+for name in ("a", "b"):
+    path = f"{rule_dir}/runs/{name}/results.csv"
+    for row in rule_rows:
+        ours_plot = plot.value_at(plot.read_results(path), row)
+        ours_evidence = evidence.value_at(evidence.evaluations(path), row["budget_steps"],
+                                          row["protocol"])
+        same.append(ours_plot is not None and ours_plot == ours_evidence)
+check(len(same) == 6 and all(same), f"evidence_tables.value_at == plot.value_at on 6 cells: {same}")
+try:
+    with contextlib.redirect_stderr(io.StringIO()) as err:
+        evidence.value_at(curve_a, 250000, "the mean over a trailing window of 100k steps")
+    refused = None
+except SystemExit as e:
+    refused = e.code
+check(refused == 2 and "window" in err.getvalue(),
+      f"evidence_tables refuses an unreadable window too (exit {refused}: "
+      f"{err.getvalue().strip()})")
+for algo_set, algo in (("rllib", "sac"), ("noise-value", "acerac")):
+    for seed, name in enumerate(("a", "b")):
+        os.makedirs(f"{rule_dir}/evidence/{algo_set}/Hopper/{algo}/seed{seed}")
+        subprocess.run(["cp", f"{rule_dir}/runs/{name}/results.csv",
+                        f"{rule_dir}/evidence/{algo_set}/Hopper/{algo}/seed{seed}/"], check=True)
+write_published(f"{rule_dir}/evpub", "rllib_baselines.csv",
+                [("Hopper", "sac", "Window Lab", WINDOW_100K, 250000, 1000)])
+write_published(f"{rule_dir}/evpub", "acerac_release.csv",
+                [("Hopper", "acerac", "Point Lab", POINT, 250000, 1000)])
+evidence.EVIDENCE, evidence.PUBLISHED = f"{rule_dir}/evidence", f"{rule_dir}/evpub"
+evidence.REDUCED = f"{rule_dir}/no_reduced_runs"  # not the committed seed-0 runs
+lines = evidence.table("Hopper", 250000).splitlines()
+res = run([f"{rule_dir}/evidence", "--published", "--published-dir", f"{rule_dir}/evpub",
+           "--out", f"{rule_dir}/evout"])
+from_plot = {r["algo"]: r for r in parse_table(res.stdout)}
+for label, algo, src in (("SAC (rllib set)", "rllib/sac", "Window Lab"),
+                         ("ACERAC (noise-value critic)", "noise-value/acerac", "Point Lab")):
+    ours = rule_expected[src][1]
+    line = [l for l in lines if l.startswith(f"| {label} |")]
+    cells = line[0].split("|") if line else ["", "", "", ""]
+    mean = statistics.mean(ours)
+    check(cells[2].strip().startswith(f"{mean:.0f} ± ") and
+          cells[3].strip() == ", ".join(f"{v:.0f}" for v in ours) and
+          algo in from_plot and abs(from_plot[algo]["mean"] - mean) < 0.06 and
+          f"{from_plot[algo]['mean']:.0f}" == f"{mean:.0f}",
+          f"evidence_tables and plot agree on {label} ({rule_expected[src][2]}): {mean:.1f}, "
+          f"table {cells[2:4]}, plot {from_plot.get(algo, {}).get('mean')}")
 
 # A published CSV with a column missing is refused with exit 2, naming the column.
 bad = f"{tmp}/badpub"
