@@ -89,6 +89,9 @@ add_test(NAME evidence_tables COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_e
 # The recorded runs the README quotes: complete, repeatable configs, the table equal to the data.
 add_test(NAME recorded_results COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_recorded_results.py
          $<TARGET_FILE:acerac>)
+# Every command in the README's code blocks parses (--dry-run or --help): a first copy and paste works.
+add_test(NAME readme_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_readme_commands.py
+         $<TARGET_FILE:acerac>)
 # Installed like a library: cmake --install, an out-of-tree algorithm via find_package(acerac).
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh
          ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
