@@ -41,49 +41,26 @@ std::string alternatives(const std::vector<std::string>& choices) {
 
 }  // namespace
 
+Rule Rule::interval(std::optional<double> lo, bool lo_open, std::optional<double> hi, bool hi_open,
+                    bool finite) {
+    Rule r;
+    r.lo_ = lo;
+    r.lo_open_ = lo_open;
+    r.hi_ = hi;
+    r.hi_open_ = hi_open;
+    r.finite_ = finite;
+    return r;
+}
+
 Rule Rule::any() { return Rule(); }
-Rule Rule::finite() {
-    Rule r;
-    r.finite_ = true;
-    return r;
-}
-Rule Rule::positive() {
-    Rule r;
-    r.lo_ = 0.0;
-    r.lo_open_ = true;
-    return r;
-}
-Rule Rule::positive_finite() {
-    Rule r = positive();
-    r.finite_ = true;
-    return r;
-}
-Rule Rule::non_negative() {
-    Rule r;
-    r.lo_ = 0.0;
-    return r;
-}
-Rule Rule::non_negative_finite() {
-    Rule r = non_negative();
-    r.finite_ = true;
-    return r;
-}
-Rule Rule::unit() {
-    Rule r;
-    r.lo_ = 0.0;
-    r.hi_ = 1.0;
-    return r;
-}
-Rule Rule::below_one() {
-    Rule r = unit();
-    r.hi_open_ = true;
-    return r;
-}
-Rule Rule::rate() {
-    Rule r = unit();
-    r.lo_open_ = true;
-    return r;
-}
+Rule Rule::finite() { return interval({}, false, {}, false, true); }
+Rule Rule::positive() { return interval(0.0, true, {}, false, false); }
+Rule Rule::positive_finite() { return interval(0.0, true, {}, false, true); }
+Rule Rule::non_negative() { return interval(0.0, false, {}, false, false); }
+Rule Rule::non_negative_finite() { return interval(0.0, false, {}, false, true); }
+Rule Rule::unit() { return interval(0.0, false, 1.0, false, false); }
+Rule Rule::below_one() { return interval(0.0, false, 1.0, true, false); }
+Rule Rule::rate() { return interval(0.0, true, 1.0, false, false); }
 Rule Rule::at_least(int64_t min) {
     Rule r;
     r.lo_ = static_cast<double>(min);

@@ -58,6 +58,8 @@ class Rule {
     std::string describe() const;
 
   private:
+    static Rule interval(std::optional<double> lo, bool lo_open, std::optional<double> hi,
+                         bool hi_open, bool finite);
     std::string broken(double value) const;  // "" if the value is in the bounds
     std::optional<double> lo_, hi_;
     bool lo_open_ = false, hi_open_ = false, finite_ = false, integer_ = false;

@@ -38,8 +38,8 @@ std::string RunSetup::config_ini(const std::string& header) {
     std::string config = header;
     ConfigWriter writer(config);
     std::string algo = spec_.algo, env = spec_.env;
-    writer.field(FieldInfo{"algo", "algorithm", TimeMeaning::kNone, {}}, algo);
-    writer.field(FieldInfo{"env", "environment", TimeMeaning::kNone, {}}, env);
+    writer.field(FieldInfo{"algo", "algorithm", TimeMeaning::kNone, Rule::any(), {}}, algo);
+    writer.field(FieldInfo{"env", "environment", TimeMeaning::kNone, Rule::any(), {}}, env);
     writer.section("training loop");
     visit_options(spec_.options, writer);
     writer.section("algorithm " + spec_.algo);
