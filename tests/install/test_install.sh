@@ -91,6 +91,28 @@ grep -q "^horizon = 400" "$run/config.ini" && pass "toy read its own configs/Pen
 grep -q "loss/policy" "$run/progress.csv" && pass "toy updated (loss/policy in progress.csv)" \
     || fail "toy never updated: $(head -1 "$run/progress.csv")"
 
+# The docs' step-by-step block (docs/extending.md#out-of-tree-plugins) as written: install, copy
+# the installed example, configure with CMAKE_PREFIX_PATH, build, train with evaluations. Only the
+# prefix (~/acerac-install) and the build folder (build/release) are this test's own.
+block=$(awk '/<!-- tests\/install\/test_install.sh runs the next code block -->/ {found = 1; next}
+             found && /^```bash/ {inside = 1; next}
+             inside && /^```/ {exit}
+             inside {print}' "$src/docs/extending.md")
+if [ -z "$block" ]; then
+    fail "docs/extending.md has no tested out-of-tree block"
+else
+    block=${block//\~\/acerac-install/$tmp/doc_prefix}
+    block=${block//build\/release/$build}
+    mkdir -p "$tmp/doc_example"
+    (cd "$tmp/doc_example" && bash -euo pipefail -c "$block") > "$tmp/doc_example.log" 2>&1 \
+        && pass "the docs' out-of-tree example runs as written" \
+        || fail "docs' out-of-tree example: $(tail -5 "$tmp/doc_example.log")"
+    doc_results=$tmp/doc_example/my_algorithm/runs/toy/results.csv
+    [ "$(grep -c . "$doc_results" 2>/dev/null)" -eq 12 ] \
+        && pass "the docs' example evaluates 11 times (steps 0, 2000, ..., 20000)" \
+        || fail "docs' example results.csv: $(cat "$doc_results" 2>/dev/null | head -3)"
+fi
+
 # Bad plugins: one line, exit 2.
 "$acerac" --plugin "$tmp/nope.so" algos > /dev/null 2> "$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "nope.so" "$tmp/err" && [ "$(grep -c . "$tmp/err")" -eq 1 ] \
