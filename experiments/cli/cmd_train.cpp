@@ -238,7 +238,7 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     logger->info("done: {} steps in {:.1f} s, final eval return {:.2f} ± {:.2f}", result.steps,
                  result.wall_time_s, result.last_eval.return_mean, result.last_eval.return_std);
     logger->info("results: {}/results.csv", run_dir);
-    logger->info("plot: scripts/plot {} (writes {}/learning_curves.png)", run_dir, run_dir);
+    logger->info("plot: acerac plot {} (writes {}/learning_curves.png)", run_dir, run_dir);
     logger->flush();
 }
 

@@ -106,6 +106,8 @@ std::string explain_unknown_flag(const CLI::App& app, int argc, char** argv,
 
 int run_command_line(int argc, char** argv) {
     exit_code() = 0;
+    if (argc >= 2 && is_tool_command(argv[1]))
+        return run_tool_command(argv[1], std::vector<std::string>(argv + 2, argv + argc));
     CLI::App app{"acerac: reinforcement learning with autocorrelated actions (ACERAC)\n"};
     app.require_subcommand(1);
     app.set_help_all_flag("--help-all", "help for every subcommand");
@@ -117,6 +119,7 @@ int run_command_line(int argc, char** argv) {
         add_rollout_command(app);
         add_replay_command(app);
         add_evaluate_command(app);
+        add_tool_commands(app);
         const auto [algo, env] = algo_and_env(argc, argv);
         add_train_command(app, algo, env, scan_flag(argc, argv, "--config-set"));
         require_plain_integers(app);

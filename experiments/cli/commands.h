@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace acerac {
 class AgentFactory;
@@ -19,6 +20,13 @@ void add_envs_command(CLI::App& app);
 void add_rollout_command(CLI::App& app);
 void add_replay_command(CLI::App& app);
 void add_evaluate_command(CLI::App& app);
+// plot, sweep, report and compare-noise: the Python tools, installed with the program. They are
+// listed in the program's help; is_tool_command(argv[1]) hands the rest of the command line to
+// run_tool_command, which runs the tool in this process's place (its exit code is the program's)
+// or returns 2 after one line on stderr when the tool cannot be run.
+void add_tool_commands(CLI::App& app);
+bool is_tool_command(const std::string& command);
+int run_tool_command(const std::string& command, const std::vector<std::string>& args);
 // The algorithm named by --algo in argv is looked up before parsing so that its options become
 // flags of `train`; so is --config-set, which picks the per-env defaults file.
 void add_train_command(CLI::App& app, const std::string& algo_from_argv,

@@ -91,6 +91,36 @@ grep -q "^horizon = 400" "$run/config.ini" && pass "toy read its own configs/Pen
 grep -q "loss/policy" "$run/progress.csv" && pass "toy updated (loss/policy in progress.csv)" \
     || fail "toy never updated: $(head -1 "$run/progress.csv")"
 
+# The tools as subcommands of the installed program, from its own share/acerac (a copy of the
+# prefix elsewhere: nothing may come from the source tree or this build).
+moved=$tmp/moved_prefix
+cp -a "$prefix" "$moved"
+tools=$moved/share/acerac/scripts
+for tool in plot sweep report compare-noise; do
+    "$moved/bin/acerac" "$tool" --help > "$tmp/tool_help" 2>&1 && grep -qi "usage" "$tmp/tool_help" \
+        && pass "installed acerac $tool --help" || fail "acerac $tool --help: $(head -3 "$tmp/tool_help")"
+done
+"$moved/bin/acerac" plot "$run" > "$tmp/plot.out" 2>&1 && [ -f "$run/learning_curves.png" ] \
+    && pass "installed acerac plot draws the toy run" || fail "acerac plot: $(tail -3 "$tmp/plot.out")"
+"$moved/bin/acerac" report "$run" --out "$tmp/report.html" > /dev/null 2>&1 \
+    && grep -q "<html" "$tmp/report.html" && pass "installed acerac report" || fail "acerac report"
+# The installed copy runs, told which program it came from and where the published data are.
+mv "$tools/plot" "$tools/plot.real"
+printf '#!/bin/sh\necho "installed plot $ACERAC_BIN $ACERAC_PUBLISHED_DIR $*"\n' > "$tools/plot"
+chmod +x "$tools/plot"
+"$moved/bin/acerac" plot a --b > "$tmp/stub.out" 2>&1
+grep -qx "installed plot $moved/bin/acerac $moved/share/acerac/published a --b" "$tmp/stub.out" \
+    && pass "acerac plot runs share/acerac/scripts/plot with the arguments as given" \
+    || fail "acerac plot ran: $(cat "$tmp/stub.out")"
+[ -f "$moved/share/acerac/published/rllib_baselines.csv" ] && pass "published results installed" \
+    || fail "no share/acerac/published"
+rm -f "$tools/plot"
+"$moved/bin/acerac" plot "$run" > /dev/null 2> "$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "share/acerac/scripts/plot" "$tmp/err" \
+    && pass "a missing installed tool: one line, exit 2" || fail "missing tool: exit $rc: $(cat "$tmp/err")"
+grep -q "plot: acerac plot " "$run/train.log" && pass "train's hint names the installed acerac plot" \
+    || fail "train's plot hint: $(grep 'plot:' "$run/train.log")"
+
 # The docs' step-by-step block (docs/extending.md#out-of-tree-plugins) as written: install, copy
 # the installed example, configure with CMAKE_PREFIX_PATH, build, train with evaluations. Only the
 # prefix (~/acerac-install) and the build folder (build/release) are this test's own.
