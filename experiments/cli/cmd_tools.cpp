@@ -38,8 +38,7 @@ constexpr Tool kTools[] = {
 [[noreturn]] void run_tool(const Tool& tool, const std::vector<std::string>& args) {
     const std::string dir = shipped_data_dir("scripts", ACERAC_SCRIPTS_SOURCE_DIR);
     const std::string script = dir + "/" + tool.script;
-    const std::string self = executable_dir() + "/acerac";
-    setenv("ACERAC_BIN", self.c_str(), 1);
+    setenv("ACERAC_BIN", executable_path().c_str(), 1);
     setenv("ACERAC_PUBLISHED_DIR",
            shipped_data_dir("published", ACERAC_PUBLISHED_SOURCE_DIR).c_str(), 1);
     std::vector<char*> argv{const_cast<char*>(script.c_str())};

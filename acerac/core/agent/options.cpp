@@ -62,14 +62,13 @@ Rule Rule::unit() { return interval(0.0, false, 1.0, false, false); }
 Rule Rule::below_one() { return interval(0.0, false, 1.0, true, false); }
 Rule Rule::rate() { return interval(0.0, true, 1.0, false, false); }
 Rule Rule::at_least(int64_t min) {
-    Rule r;
-    r.lo_ = static_cast<double>(min);
+    Rule r = interval(static_cast<double>(min), false, {}, false, false);
     r.integer_ = true;
     return r;
 }
 Rule Rule::between(int64_t min, int64_t max) {
-    Rule r = at_least(min);
-    r.hi_ = static_cast<double>(max);
+    Rule r = interval(static_cast<double>(min), false, static_cast<double>(max), false, false);
+    r.integer_ = true;
     return r;
 }
 Rule Rule::one_of(std::vector<std::string> choices) {

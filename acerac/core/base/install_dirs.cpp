@@ -7,10 +7,15 @@ namespace fs = std::filesystem;
 
 namespace acerac {
 
-std::string executable_dir() {
+std::string executable_path() {
     std::error_code error;
     const fs::path exe = fs::read_symlink("/proc/self/exe", error);
-    return error ? std::string() : exe.parent_path().string();
+    return error ? std::string() : exe.string();
+}
+
+std::string executable_dir() {
+    const std::string exe = executable_path();
+    return exe.empty() ? exe : fs::path(exe).parent_path().string();
 }
 
 std::string shipped_data_dir(const std::string& subdir, const std::string& source_dir) {

@@ -7,7 +7,8 @@
 
 namespace acerac {
 
-// The folder of the running executable ("" if /proc/self/exe cannot be read).
+// The running executable, and its folder ("" if /proc/self/exe cannot be read).
+std::string executable_path();
 std::string executable_dir();
 
 // <prefix>/share/acerac/<subdir> when the running program is installed there and that folder
