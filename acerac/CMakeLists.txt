@@ -55,7 +55,7 @@ acerac_add_core_library(vec_env TORCH SOURCES core/env/vec_env.cpp
 acerac_add_core_library(agent TORCH
     SOURCES core/agent/agent.cpp core/agent/learning_agent.cpp core/agent/metrics.cpp
             core/agent/mlp.cpp core/agent/off_policy.cpp core/agent/on_policy.cpp
-            core/agent/options.cpp core/agent/replay.cpp
+            core/agent/normalization.cpp core/agent/options.cpp core/agent/replay.cpp
     PUBLIC acerac::vec_env spdlog::spdlog PRIVATE Eigen3::Eigen)
 # Exploration noise processes (white, AR(1), OU, coloured) for any agent.
 acerac_add_core_library(noise TORCH

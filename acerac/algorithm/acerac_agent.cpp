@@ -60,7 +60,7 @@ AceracAgent::AceracAgent(const AgentContext& context, const AceracOptions& optio
     // A_t = A(s_t; θ) at acting time is stored with each transition
     // (docs/acerac.md#replay-windows), so the density of the executed actions under the behaviour
     // policy is known exactly.
-    : OffPolicyAgent(context, option_checks::validated(options).off_policy(),
+    : OffPolicyAgent(context, option_checks::validated(options).off_policy(), options.gamma(),
                      {{"mean", {context.spec.act_dim}, torch::kFloat32}}),
       options_(options),
       actor_(make_mlp(obs_dim(), act_dim(), options_)),
@@ -89,8 +89,8 @@ LossConstants AceracAgent::loss_constants() const {
 
 // =================================== acting ===================================
 
-torch::Tensor AceracAgent::act(const torch::Tensor& obs, const torch::Tensor& episode_start,
-                               ActMode mode) {
+torch::Tensor AceracAgent::select_action(const torch::Tensor& obs,
+                                         const torch::Tensor& episode_start, ActMode mode) {
     torch::NoGradGuard no_grad;
     torch::Tensor mean = actor_->forward(obs.to(torch::kFloat32));
     // Evaluation sends the unclipped mean and leaves the noise state alone.

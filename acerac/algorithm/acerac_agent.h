@@ -152,9 +152,6 @@ class AceracAgent : public OffPolicyAgent {
   public:
     AceracAgent(const AgentContext& context, const AceracOptions& options);
 
-    torch::Tensor act(const torch::Tensor& obs, const torch::Tensor& episode_start,
-                      ActMode mode) override;
-
     Mlp& actor() { return actor_; }
     Mlp& critic() { return critic_; }
     const Ar1Noise& noise() const { return *noise_->markov(); }
@@ -162,6 +159,8 @@ class AceracAgent : public OffPolicyAgent {
     const Ar1Precisions& precisions() const { return precisions_; }
 
   private:
+    torch::Tensor select_action(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                                ActMode mode) override;
     Metrics gradient_step() override;
     Metrics noise_value_gradient_step(const WindowBatch& batch, const LossConstants& constants);
     void learner_state(StateArchive& state) override;

@@ -92,12 +92,12 @@ Windows WindowSampler::windows_at(const ReplayStorage& storage, const torch::Ten
 
 torch::Tensor WindowSampler::gather(const ReplayStorage& storage, const std::string& name,
                                     const Windows& windows) {
-    return storage.field(name).index({windows.rows, windows.env.unsqueeze(1)});
+    return storage.read(name, windows.rows, windows.env.unsqueeze(1));
 }
 
 torch::Tensor WindowSampler::gather_prev(const ReplayStorage& storage, const std::string& name,
                                          const Windows& windows) {
-    return storage.field(name).index({windows.prev_row, windows.env});
+    return storage.read(name, windows.prev_row, windows.env);
 }
 
 }  // namespace acerac::algorithm

@@ -92,7 +92,7 @@ torch::Tensor bound_penalty(const torch::Tensor& mean) {
 AcerAgent::AcerAgent(const AgentContext& context, const AcerOptions& options)
     // log pi_old(a_t|s_t) is stored at acting time: the authors store the density itself; its log
     // gives the same ratios without underflow in many dimensions.
-    : OffPolicyAgent(context, option_checks::validated(options).off_policy(),
+    : OffPolicyAgent(context, option_checks::validated(options).off_policy(), options.gamma(),
                      {{"log_prob", {}, torch::kFloat32}}),
       options_(options),
       noise_(make_noise(options_.noise(), context, exploration_rng())),
@@ -116,8 +116,8 @@ torch::Tensor AcerAgent::log_prob(const torch::Tensor& mean, const torch::Tensor
 // exact: docs/acerac.md#actions-stored-unclipped)
 // ---------------------------------------------------------------------------------------------
 
-torch::Tensor AcerAgent::act(const torch::Tensor& obs, const torch::Tensor& episode_start,
-                             ActMode mode) {
+torch::Tensor AcerAgent::select_action(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                                       ActMode mode) {
     torch::NoGradGuard no_grad;
     torch::Tensor mean = actor_->forward(obs.to(torch::kFloat32));
     if (mode == ActMode::kDeterministic) return mean;

@@ -93,9 +93,6 @@ class AcerAgent : public OffPolicyAgent {
   public:
     AcerAgent(const AgentContext& context, const AcerOptions& options);
 
-    torch::Tensor act(const torch::Tensor& obs, const torch::Tensor& episode_start,
-                      ActMode mode) override;
-
     // log pi(action | mean) of the fixed-std Gaussian policy, [B].
     torch::Tensor log_prob(const torch::Tensor& mean, const torch::Tensor& action) const;
 
@@ -111,6 +108,8 @@ class AcerAgent : public OffPolicyAgent {
     Mlp& critic() { return critic_; }
 
   private:
+    torch::Tensor select_action(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                                ActMode mode) override;
     Metrics gradient_step() override;
     void learner_state(StateArchive& state) override;
 

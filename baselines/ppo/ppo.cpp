@@ -138,7 +138,7 @@ MlpOptions network(int64_t in, int64_t out, const PpoOptions& options) {
 }  // namespace
 
 PpoAgent::PpoAgent(const AgentContext& context, const PpoOptions& options)
-    : OnPolicyAgent(context, option_checks::validated(options).on_policy()),
+    : OnPolicyAgent(context, option_checks::validated(options).on_policy(), options.gamma()),
       options_(options),
       penalty_(options_.kl_mode() == "penalty"),
       state_log_std_(options_.log_std() == "state"),
@@ -170,8 +170,8 @@ PpoAgent::Distribution PpoAgent::distribution(const torch::Tensor& obs) {
     return {out.narrow(-1, 0, d), out.narrow(-1, d, d) + options_.init_log_std()};
 }
 
-torch::Tensor PpoAgent::act(const torch::Tensor& obs, const torch::Tensor& episode_start,
-                            ActMode mode) {
+torch::Tensor PpoAgent::select_action(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                                      ActMode mode) {
     torch::NoGradGuard no_grad;
     const Distribution pi = distribution(obs.to(torch::kFloat32));
     if (mode == ActMode::kDeterministic) return pi.mean.contiguous();

@@ -151,9 +151,6 @@ class PpoAgent : public OnPolicyAgent {
   public:
     PpoAgent(const AgentContext& context, const PpoOptions& options);
 
-    torch::Tensor act(const torch::Tensor& obs, const torch::Tensor& episode_start,
-                      ActMode mode) override;
-
     // The policy's Gaussian at these observations: mean [B, d] and log-std ([d] when free,
     // [B, d] when state-dependent).
     struct Distribution {
@@ -170,6 +167,8 @@ class PpoAgent : public OnPolicyAgent {
     Advantages advantages(const ReplayStorage& rollout);
 
   private:
+    torch::Tensor select_action(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                                ActMode mode) override;
     Metrics learn_from_rollout(const ReplayStorage& rollout) override;
     void learner_state(StateArchive& state) override;
 

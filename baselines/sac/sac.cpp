@@ -93,7 +93,7 @@ torch::Tensor alpha_loss(const torch::Tensor& log_alpha, const torch::Tensor& lo
 // ---------------------------------------------------------------------------------------------
 
 SacAgent::SacAgent(const AgentContext& context, const SacOptions& options)
-    : OffPolicyAgent(context, option_checks::validated(options).off_policy()),
+    : OffPolicyAgent(context, option_checks::validated(options).off_policy(), options.gamma()),
       options_(options),
       target_entropy_(options.target_entropy_per_dim() * context.spec.act_dim),
       noise_(make_noise(options_.noise(), context, exploration_rng())),
@@ -125,8 +125,8 @@ double SacAgent::alpha() const { return std::exp(log_alpha_.item<double>()); }
 // ends, and only `terminated` stops the bootstrap, so truncations bootstrap)
 // ---------------------------------------------------------------------------------------------
 
-torch::Tensor SacAgent::act(const torch::Tensor& obs, const torch::Tensor& episode_start,
-                            ActMode mode) {
+torch::Tensor SacAgent::select_action(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                                      ActMode mode) {
     torch::NoGradGuard no_grad;
     const torch::Tensor x = obs.to(torch::kFloat32);
     if (mode == ActMode::kDeterministic) return torch::tanh(actor_->forward(x).first);

@@ -141,9 +141,6 @@ class SacAgent : public OffPolicyAgent {
   public:
     SacAgent(const AgentContext& context, const SacOptions& options);
 
-    torch::Tensor act(const torch::Tensor& obs, const torch::Tensor& episode_start,
-                      ActMode mode) override;
-
     // For tests.
     Actor& actor() { return actor_; }
     QNetwork& q1() { return q1_; }
@@ -157,6 +154,8 @@ class SacAgent : public OffPolicyAgent {
                                 const torch::Tensor& terminated, torch::Generator& generator);
 
   private:
+    torch::Tensor select_action(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                                ActMode mode) override;
     // One step's minibatch and the standard normal draws of its two reparameterised samples.
     struct Minibatch : TransitionBatch {
         torch::Tensor next_noise;  // ε of a' ~ pi(.|s') in the target

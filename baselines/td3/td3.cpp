@@ -24,7 +24,7 @@ torch::Tensor policy(Mlp& actor, const torch::Tensor& obs) {
 }
 
 Td3Agent::Td3Agent(const AgentContext& context, const Td3Options& options)
-    : OffPolicyAgent(context, option_checks::validated(options).off_policy()),
+    : OffPolicyAgent(context, option_checks::validated(options).off_policy(), options.gamma()),
       options_(options),
       noise_(make_noise(options_.noise(), context, exploration_rng())) {
     const int64_t in_q = obs_dim() + act_dim();
@@ -66,8 +66,8 @@ void Td3Agent::polyak_update(double tau) {
 // behaviour policy).
 // ---------------------------------------------------------------------------------------------
 
-torch::Tensor Td3Agent::act(const torch::Tensor& obs, const torch::Tensor& episode_start,
-                            ActMode mode) {
+torch::Tensor Td3Agent::select_action(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                                      ActMode mode) {
     torch::NoGradGuard no_grad;
     const torch::Tensor x = obs.to(torch::kFloat32);
     if (mode == ActMode::kDeterministic) return policy(actor_, x);

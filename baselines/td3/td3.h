@@ -76,9 +76,6 @@ class Td3Agent : public OffPolicyAgent {
   public:
     Td3Agent(const AgentContext& context, const Td3Options& options);
 
-    torch::Tensor act(const torch::Tensor& obs, const torch::Tensor& episode_start,
-                      ActMode mode) override;
-
     // The networks (for tests). The actor's output is pre-tanh; policy() squashes it.
     Mlp& actor() { return actor_; }
     Mlp& actor_target() { return actor_target_; }
@@ -90,6 +87,8 @@ class Td3Agent : public OffPolicyAgent {
                                 const torch::Tensor& terminated, torch::Generator& generator);
 
   private:
+    torch::Tensor select_action(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                                ActMode mode) override;
     Metrics gradient_step() override;
     void learner_state(StateArchive& state) override;
     void polyak_update(double tau);

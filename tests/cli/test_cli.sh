@@ -142,6 +142,24 @@ fi
     && grep -q "checkpoint at step 400" "$tmp/ev.err" && pass "evaluate: 3 episodes of the step-400 checkpoint" \
     || fail "evaluate output: $(cat "$tmp/ev.csv" "$tmp/ev.err")"
 expect_error "evaluate: not a run" "not a run folder" evaluate --run-dir "$tmp/nowhere"
+# A normalised run: evaluate reads the statistics from the checkpoint, so with the seeds of the
+# run's last evaluation (its third: seed + 1e9 + 2 x 2) it scores what results.csv recorded.
+"$bin" train --algo ppo --env Pendulum --steps 1000 --eval-every 500 --eval-episodes 2 \
+    --horizon 200 --normalize-obs true --normalize-reward true --seed 0 \
+    --run-dir "$tmp/normrun" > /dev/null 2>&1 || fail "train --normalize-obs true exits non-zero"
+"$bin" evaluate --run-dir "$tmp/normrun" --episodes 2 --seed 1000000004 > "$tmp/normev.csv" \
+    2> /dev/null || fail "evaluate of a normalised run exits non-zero"
+msg=$(python3 - "$tmp/normrun/results.csv" "$tmp/normev.csv" << 'PY'
+import csv, sys
+last = list(csv.DictReader(open(sys.argv[1])))[-1]
+returns = [float(r["return"]) for r in csv.DictReader(open(sys.argv[2]))]
+mean = sum(returns) / len(returns)
+recorded = float(last["eval_return_mean"])
+print(f"step {last['time_step']}: evaluate {mean:.6f}, results.csv {recorded:.6f}")
+sys.exit(0 if abs(mean - recorded) <= 1e-9 * max(1.0, abs(recorded)) else 1)
+PY
+) && pass "evaluate of a --normalize-obs run uses its statistics: $msg" \
+  || fail "evaluate of a normalised run differs from its last evaluation: $msg"
 # A run shorter than --checkpoint-every still ends with a checkpoint of its final state.
 "$bin" evaluate --run-dir "$tmp/run2" --episodes 1 > /dev/null 2> "$tmp/ev2.err" \
     && grep -q "checkpoint at step 600" "$tmp/ev2.err" \

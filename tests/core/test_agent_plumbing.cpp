@@ -129,8 +129,9 @@ struct CountingOptions {
 class CountingAgent : public acerac::OffPolicyAgent {
   public:
     CountingAgent(const acerac::AgentContext& c, const CountingOptions& o)
-        : OffPolicyAgent(c, o.off_policy(), {{"stamp", {}, torch::kFloat32}}) {}
-    torch::Tensor act(const torch::Tensor& obs, const torch::Tensor&, acerac::ActMode) override {
+        : OffPolicyAgent(c, o.off_policy(), 0.99, {{"stamp", {}, torch::kFloat32}}) {}
+    torch::Tensor select_action(const torch::Tensor& obs, const torch::Tensor&,
+                                acerac::ActMode) override {
         remember("stamp", torch::full({obs.size(0)}, static_cast<float>(env_steps())));
         return torch::zeros({obs.size(0), act_dim()});
     }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Resume in every shape: kill -9 at five points of one run, each followed by --resume, gives the
 # uninterrupted run's results.csv; for SAC on Hopper with two envs stepped by two threads, and for
-# PPO on Hopper with two envs and checkpoints in the middle of its rollouts. The points are steps
+# PPO on Hopper with two envs and checkpoints in the middle of its rollouts; both with observation
+# and reward normalisation on, whose running statistics must continue exactly. The points are steps
 # drawn from a fixed seed; a run is killed once its progress.csv reaches the point (so a little
 # after it, wherever the loop then is).
 # usage: test_resume_shapes.sh path/to/acerac
@@ -78,11 +79,12 @@ check_five_kills() {
 
 check_five_kills sac-hopper 4000 --algo sac --env Hopper --num-envs 2 --env-threads 2 \
     --eval-every 1000 --eval-episodes 2 --checkpoint-every 400 --log-every 50 \
-    --learning-starts 500 --buffer-size 10000 --hidden 32,32 --batch-size 64 --seed 3
+    --learning-starts 500 --buffer-size 10000 --hidden 32,32 --batch-size 64 --seed 3 \
+    --normalize-obs true --normalize-reward true
 # Rollouts of 2 x 256 steps; checkpoints every 300 steps fall inside them.
 check_five_kills ppo-hopper 6000 --algo ppo --env Hopper --num-envs 2 --env-threads 2 \
     --horizon 256 --eval-every 1500 --eval-episodes 2 --checkpoint-every 300 --log-every 50 \
-    --hidden 32,32 --seed 3
+    --hidden 32,32 --seed 3 --normalize-obs true --normalize-reward true
 
 echo "$fails failure(s)"
 [ $fails -eq 0 ]

@@ -8,10 +8,12 @@
 #include <catch2/catch.hpp>
 #include <memory>
 #include <sstream>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "acerac/core/agent/agent.h"
+#include "acerac/core/agent/learning_agent.h"
 #include "acerac/core/agent/off_policy.h"
 #include "acerac/core/env/env_registry.h"
 #include "acerac/core/env/vec_env.h"
@@ -223,6 +225,110 @@ inline TransitionBatch feed_terminated_then_truncated(OffPolicyAgent& agent, int
     CHECK(replay.field("truncated")[1][0].item<bool>());
     return UniformSampler::transitions(
         replay, {torch::tensor({0, 1}, torch::kInt64), torch::zeros({2}, torch::kInt64)});
+}
+
+// What the normalisation statistics of an agent must be after it acted on `obs` (every training
+// observation, [T, N, obs_dim]) and saw `reward` and `ended` ([T, N]): the mean and population
+// variance of the observations by a two-pass computation, and those of every discounted return
+// G_t = γ G_{t-1} + r_t (reset after an episode end) computed step by step.
+inline void check_statistics(const Normalizer& normalizer, const torch::Tensor& obs,
+                             const torch::Tensor& reward, const torch::Tensor& ended,
+                             double gamma) {
+    const torch::Tensor flat = obs.to(torch::kFloat64).reshape({-1, obs.size(-1)});
+    REQUIRE(normalizer.obs_moments().count() == flat.size(0));
+    CHECK(torch::allclose(normalizer.obs_moments().mean(), flat.mean(0), 1e-10, 1e-12));
+    CHECK(torch::allclose(normalizer.obs_moments().variance(), flat.var(0, false), 1e-10, 1e-12));
+    std::vector<double> returns;
+    std::vector<double> g(static_cast<size_t>(reward.size(1)), 0.0);
+    for (int64_t t = 0; t < reward.size(0); ++t) {
+        for (int64_t e = 0; e < reward.size(1); ++e) {
+            g[e] = gamma * g[e] + reward[t][e].item<double>();
+            returns.push_back(g[e]);
+            if (ended[t][e].item<bool>()) g[e] = 0.0;
+        }
+    }
+    const torch::Tensor all = torch::tensor(returns, torch::kFloat64);
+    REQUIRE(normalizer.return_moments().count() == all.numel());
+    CHECK(normalizer.return_moments().mean().item<double>() ==
+          Approx(all.mean().item<double>()).epsilon(1e-10));
+    CHECK(normalizer.return_moments().variance().item<double>() ==
+          Approx(all.var(false).item<double>()).epsilon(1e-10));
+}
+
+// An agent with --normalize-obs and --normalize-reward on (in `options`) driven through `steps`
+// vector steps of two Pendulum envs (episode ends included): its statistics are those of
+// check_statistics; the normalised values follow the formula with them; acting
+// deterministically (evaluation) changes no state at all; a checkpoint carries the statistics;
+// an off-policy replay keeps the raw values and serves them normalised with the current ones.
+template <typename AgentT, typename Options>
+void check_normalization(const Options& options, double gamma, int steps) {
+    auto env = pendulum(2, 7);
+    auto made = make_agent<AgentT>(pendulum_context(2, 3), options);
+    AgentT& agent = *made;
+    std::vector<torch::Tensor> obs, rewards, ended;
+    for (int t = 0; t < steps; ++t) {
+        obs.push_back(env->obs().clone());
+        const StepBatch& batch =
+            env->step(agent.act(env->obs(), env->episode_start(), ActMode::kExplore).clone());
+        rewards.push_back(batch.reward.clone());
+        ended.push_back(torch::logical_or(batch.terminated, batch.truncated));
+        agent.observe(batch);
+        if (agent.ready_to_update()) agent.update();
+    }
+    const torch::Tensor all_ended = torch::stack(ended);
+    REQUIRE(all_ended.any().item<bool>());  // the returns were reset at least once
+    const Normalizer& n = agent.normalizer();
+    check_statistics(n, torch::stack(obs), torch::stack(rewards), all_ended, gamma);
+
+    // The formula, from the two-pass statistics; a far outlier is clipped.
+    const torch::Tensor flat = torch::stack(obs).to(torch::kFloat64).reshape({-1, obs[0].size(1)});
+    torch::Tensor probe = torch::randn({5, flat.size(1)}, torch::kFloat32) * 3.0;
+    probe[0][0] = 1e6;
+    const double clip = 10.0;
+    const torch::Tensor expected =
+        ((probe.to(torch::kFloat64) - flat.mean(0)) / (flat.var(0, false) + 1e-8).sqrt())
+            .clamp(-clip, clip);
+    CHECK(torch::allclose(n.obs(probe).to(torch::kFloat64), expected, 1e-5, 1e-5));
+    CHECK(n.obs(probe)[0][0].item<float>() == static_cast<float>(clip));
+    const torch::Tensor r = torch::tensor({-3.0F, 0.5F});
+    CHECK(torch::allclose(
+        n.reward(r).to(torch::kFloat64),
+        r.to(torch::kFloat64) / std::sqrt(n.return_moments().variance().item<double>() + 1e-8),
+        1e-6, 1e-7));
+
+    // Evaluation: deterministic actions change no state (statistics included).
+    const std::vector<torch::Tensor> before = agent.state_values();
+    for (int k = 0; k < 3; ++k)
+        agent.act(probe, torch::zeros({5}, torch::kBool), ActMode::kDeterministic);
+    const std::vector<torch::Tensor> after = agent.state_values();
+    REQUIRE(before.size() == after.size());
+    for (size_t i = 0; i < before.size(); ++i) REQUIRE(torch::equal(before[i], after[i]));
+
+    // A checkpoint carries the statistics (and the running returns).
+    auto other = make_agent<AgentT>(pendulum_context(2, 4), options);
+    REQUIRE(other->normalizer().obs_moments().count() == 0);
+    copy_through_archive(agent, *other);
+    const Normalizer& m = other->normalizer();
+    CHECK(m.obs_moments().count() == n.obs_moments().count());
+    CHECK(torch::equal(m.obs_moments().mean(), n.obs_moments().mean()));
+    CHECK(torch::equal(m.obs_moments().variance(), n.obs_moments().variance()));
+    CHECK(torch::equal(m.return_moments().variance(), n.return_moments().variance()));
+    CHECK(torch::equal(m.running_return(), n.running_return()));
+
+    if constexpr (std::is_base_of_v<OffPolicyAgent, AgentT>) {
+        // Raw in the replay, in order; normalised with the current statistics when read.
+        const ReplayStorage& replay = agent.replay();
+        REQUIRE(replay.size() == steps);
+        CHECK(torch::equal(replay.field("obs").narrow(0, 0, steps), torch::stack(obs)));
+        CHECK(torch::equal(replay.field("reward").narrow(0, 0, steps), torch::stack(rewards)));
+        const ReplayIndex index{torch::tensor({0, 3, steps - 1}), torch::tensor({1, 0, 1})};
+        CHECK(torch::equal(UniformSampler::gather(replay, "obs", index),
+                           n.obs(replay.field("obs").index({index.row, index.env}))));
+        CHECK(torch::equal(UniformSampler::gather(replay, "next_obs", index),
+                           n.obs(replay.field("next_obs").index({index.row, index.env}))));
+        CHECK(torch::equal(UniformSampler::gather(replay, "reward", index),
+                           n.reward(replay.field("reward").index({index.row, index.env}))));
+    }
 }
 
 }  // namespace acerac::testing

@@ -408,3 +408,12 @@ TEST_CASE(
           Approx(1.0 + g * 2.0 -
                  agent.critic()->forward(agent.replay().field("obs")[0]).item<double>()));
 }
+
+TEST_CASE("ACERAC normalisation: statistics two-pass exact; frozen in evaluation; checkpointed",
+          "[acerac][normalization]") {
+    AceracOptions o;
+    o.network().hidden({32, 32});
+    o.off_policy().buffer_size(1000).batch_size(16).learning_starts(400);
+    o.off_policy().normalization().normalize_obs(true).normalize_reward(true);
+    acerac::testing::check_normalization<AceracAgent>(o, o.gamma(), 250);
+}

@@ -18,17 +18,25 @@ std::vector<ReplayField> transition_fields(int obs_dim, int act_dim) {
             {"episode_start", {}, torch::kBool}};
 }
 
-LearningAgent::LearningAgent(const AgentContext& context, std::vector<ReplayField> extra_fields)
+LearningAgent::LearningAgent(const AgentContext& context, const NormalizationOptions& normalization,
+                             double discount, std::vector<ReplayField> extra_fields)
     : num_envs_(context.num_envs),
       obs_dim_(context.spec.obs_dim),
       act_dim_(context.spec.act_dim),
       fields_(transition_fields(context.spec.obs_dim, context.spec.act_dim)),
       exploration_rng_(make_generator(context.seed, SeedStream::kExploration)),
-      sampling_rng_(make_generator(context.seed, SeedStream::kSampling)) {
+      sampling_rng_(make_generator(context.seed, SeedStream::kSampling)),
+      normalizer_(normalization, context.spec.obs_dim, context.num_envs, discount) {
     for (auto& f : extra_fields) {
         extra_names_.push_back(f.name);
         fields_.push_back(std::move(f));
     }
+}
+
+torch::Tensor LearningAgent::act(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                                 ActMode mode) {
+    if (mode == ActMode::kExplore) normalizer_.observe_obs(obs);
+    return select_action(normalizer_.obs(obs), episode_start, mode);
 }
 
 void LearningAgent::remember(const std::string& field, const torch::Tensor& value) {
@@ -61,6 +69,7 @@ void LearningAgent::state(StateArchive& state) {
     state.generator("rng/exploration", exploration_rng_);
     state.generator("rng/sampling", sampling_rng_);
     state.counter("counters/env_steps", env_steps_);
+    normalizer_.state(state);
     for (const auto& name : extra_names_) {
         torch::Tensor value = pending_.count(name) ? pending_[name] : torch::Tensor();
         state.optional_tensor("pending/" + name, value);

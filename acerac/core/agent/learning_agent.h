@@ -1,7 +1,8 @@
 // What off-policy and on-policy agents share (acerac/core/agent/off_policy.h, on_policy.h): the env
 // dimensions, the exploration and sampling random streams derived from the agent's seed, the
-// count of observed transitions, and the transition rows stored from each StepBatch together with
-// the values the algorithm remember()ed at acting time.
+// count of observed transitions, the observation and reward normalisation (off by default), and
+// the transition rows stored from each StepBatch together with the values the algorithm
+// remember()ed at acting time.
 #pragma once
 
 #include <torch/types.h>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "acerac/core/agent/agent.h"
+#include "acerac/core/agent/normalization.h"
 #include "acerac/core/agent/replay.h"
 #include "acerac/core/archive/state_archive.h"
 #include "acerac/core/archive/tensor_archive.h"
@@ -22,6 +24,12 @@ class LearningAgent : public Agent {
   public:
     int64_t env_steps() const { return env_steps_; }  // transitions observed, all envs
 
+    // Normalises the observations (docs/normalization.md; training ones join the statistics
+    // first), then asks the algorithm's select_action().
+    torch::Tensor act(const torch::Tensor& obs, const torch::Tensor& episode_start,
+                      ActMode mode) final;
+    const Normalizer& normalizer() const { return normalizer_; }
+
     // Streams, counters and remembered values, then the buffer (buffer_state) and the
     // algorithm's own state (learner_state, under "learner/").
     void save(TensorArchive& archive) const final;
@@ -30,9 +38,16 @@ class LearningAgent : public Agent {
     std::vector<torch::Tensor> state_values();
 
   protected:
-    LearningAgent(const AgentContext& context, std::vector<ReplayField> extra_fields);
+    // discount: the agent's γ (the reward normalisation's return uses it).
+    LearningAgent(const AgentContext& context, const NormalizationOptions& normalization,
+                  double discount, std::vector<ReplayField> extra_fields);
 
-    // Called by act(kExplore): value [N, ...] of an extra field for the transitions that follow.
+    // The algorithm's acting: act() without the normalisation, which obs has been through already.
+    virtual torch::Tensor select_action(const torch::Tensor& obs,
+                                        const torch::Tensor& episode_start, ActMode mode) = 0;
+
+    // Called by select_action(kExplore): value [N, ...] of an extra field for the transitions that
+    // follow.
     void remember(const std::string& field, const torch::Tensor& value);
 
     // Every stored field: the transition's (transition_fields) and then the extras.
@@ -51,6 +66,7 @@ class LearningAgent : public Agent {
     int num_envs() const { return num_envs_; }
     int obs_dim() const { return obs_dim_; }
     int act_dim() const { return act_dim_; }
+    Normalizer& mutable_normalizer() { return normalizer_; }
 
   private:
     void state(StateArchive& state);
@@ -60,6 +76,7 @@ class LearningAgent : public Agent {
     std::vector<std::string> extra_names_;
     std::map<std::string, torch::Tensor> pending_;
     torch::Generator exploration_rng_, sampling_rng_;
+    Normalizer normalizer_;
     int64_t env_steps_ = 0;
 };
 

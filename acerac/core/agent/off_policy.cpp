@@ -20,8 +20,8 @@ int64_t column_capacity(const OffPolicyOptions& options, int num_envs) {
 }  // namespace
 
 OffPolicyAgent::OffPolicyAgent(const AgentContext& context, const OffPolicyOptions& options,
-                               std::vector<ReplayField> extra_fields)
-    : LearningAgent(context, std::move(extra_fields)),
+                               double discount, std::vector<ReplayField> extra_fields)
+    : LearningAgent(context, options.normalization(), discount, std::move(extra_fields)),
       options_(options),
       replay_(column_capacity(options, context.num_envs), context.num_envs, stored_fields(),
               "--buffer-size " + std::to_string(options.buffer_size()) + ": the replay") {
@@ -36,9 +36,25 @@ OffPolicyAgent::OffPolicyAgent(const AgentContext& context, const OffPolicyOptio
     require_memory(static_cast<double>(options.batch_size()) * row,
                    "--batch-size " + std::to_string(options.batch_size()) + ": a minibatch",
                    "at least " + std::to_string(options.batch_size()) + " x " + format_bytes(row));
+    const Normalizer& normalizer = this->normalizer();
+    if (normalizer.normalizes_obs()) {
+        auto obs = [&normalizer](const torch::Tensor& raw) { return normalizer.obs(raw); };
+        replay_.set_view("obs", obs);
+        replay_.set_view("next_obs", obs);
+    }
+    if (normalizer.normalizes_reward()) {
+        replay_.set_view(
+            "reward", [&normalizer](const torch::Tensor& raw) { return normalizer.reward(raw); });
+    }
 }
 
-void OffPolicyAgent::observe(const StepBatch& batch) { replay_.add(take_row(batch)); }
+void OffPolicyAgent::observe(const StepBatch& batch) {
+    if (normalizer().normalizes_reward()) {
+        mutable_normalizer().observe_rewards(batch.reward,
+                                             torch::logical_or(batch.terminated, batch.truncated));
+    }
+    replay_.add(take_row(batch));  // raw: read() normalises
+}
 
 bool OffPolicyAgent::ready_to_update() const {
     return env_steps() >= options_.learning_starts() && replay_.size() > 0;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "acerac/core/agent/learning_agent.h"
+#include "acerac/core/agent/normalization.h"
 #include "acerac/core/agent/replay.h"
 
 namespace acerac {
@@ -31,12 +32,15 @@ struct OffPolicyOptions {
     ACERAC_OPTION(int64_t, gradient_steps, 1,
                   "gradient steps per environment step (N envs: N x this per vector step)", kNone,
                   Rule::at_least(1));
+    // The replay keeps raw observations and rewards; minibatches are normalised when they are
+    // read, with the current statistics (as SB3), so stored rows stay valid as those move.
+    ACERAC_OPTION_GROUP(NormalizationOptions, normalization, NormalizationOptions());
     ACERAC_OPTIONS_END;
 };
 
 class OffPolicyAgent : public LearningAgent {
   public:
-    // Stores the transitions, plus the acting-time values remember()ed by act().
+    // Stores the transitions, plus the acting-time values remember()ed by select_action().
     void observe(const StepBatch& batch) final;
     bool ready_to_update() const final;
     // gradient_steps × num_envs calls of gradient_step(); returns the mean of their metrics.
@@ -46,9 +50,10 @@ class OffPolicyAgent : public LearningAgent {
     int64_t gradient_steps_done() const { return gradient_steps_done_; }
 
   protected:
-    // extra_fields: per-transition values the algorithm records at acting time (e.g. the
-    // behaviour policy's mean or log-density), filled through remember().
-    OffPolicyAgent(const AgentContext& context, const OffPolicyOptions& options,
+    // discount: the algorithm's γ (for --normalize-reward). extra_fields: per-transition values
+    // the algorithm records at acting time (e.g. the behaviour policy's mean or log-density),
+    // filled through remember().
+    OffPolicyAgent(const AgentContext& context, const OffPolicyOptions& options, double discount,
                    std::vector<ReplayField> extra_fields = {});
 
     // One minibatch update, drawn with sampling_rng(); returns its metrics (same names each time).

@@ -21,8 +21,8 @@ int64_t rows_per_rollout(const OnPolicyOptions& options, int num_envs) {
 }  // namespace
 
 OnPolicyAgent::OnPolicyAgent(const AgentContext& context, const OnPolicyOptions& options,
-                             std::vector<ReplayField> extra_fields)
-    : LearningAgent(context, std::move(extra_fields)),
+                             double discount, std::vector<ReplayField> extra_fields)
+    : LearningAgent(context, options.normalization(), discount, std::move(extra_fields)),
       rows_(rows_per_rollout(options, context.num_envs)),
       rollout_(empty_rollout()) {}
 
@@ -31,7 +31,21 @@ ReplayStorage OnPolicyAgent::empty_rollout() const {
                          "--horizon " + std::to_string(rows_ * num_envs()) + ": the rollout");
 }
 
-void OnPolicyAgent::observe(const StepBatch& batch) { rollout_.add(take_row(batch)); }
+void OnPolicyAgent::observe(const StepBatch& batch) {
+    Normalizer& normalizer = mutable_normalizer();
+    if (!normalizer.normalizes_obs() && !normalizer.normalizes_reward()) {
+        rollout_.add(take_row(batch));
+        return;
+    }
+    // The statistics act() used for these observations are unchanged since: what is stored is
+    // what the policy saw. The rewards are scaled after their return joined the statistics.
+    normalizer.observe_rewards(batch.reward, torch::logical_or(batch.terminated, batch.truncated));
+    StepBatch normalized = batch;
+    normalized.obs = normalizer.obs(batch.obs);
+    normalized.next_obs = normalizer.obs(batch.next_obs);
+    normalized.reward = normalizer.reward(batch.reward);
+    rollout_.add(take_row(normalized));
+}
 
 bool OnPolicyAgent::ready_to_update() const { return rollout_.size() == rows_; }
 

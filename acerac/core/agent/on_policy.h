@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "acerac/core/agent/learning_agent.h"
+#include "acerac/core/agent/normalization.h"
 #include "acerac/core/agent/replay.h"
 
 namespace acerac {
@@ -17,6 +18,8 @@ struct OnPolicyOptions {
     ACERAC_OPTION(int64_t, horizon, 2048,
                   "environment steps per update, all envs together (a multiple of --num-envs)",
                   kStepCount, Rule::at_least(1));
+    // The rollout stores observations and rewards normalised, as the policy saw them.
+    ACERAC_OPTION_GROUP(NormalizationOptions, normalization, NormalizationOptions());
     ACERAC_OPTIONS_END;
 };
 
@@ -29,10 +32,12 @@ class OnPolicyAgent : public LearningAgent {
     int64_t updates_done() const { return updates_done_; }
 
   protected:
-    OnPolicyAgent(const AgentContext& context, const OnPolicyOptions& options,
+    // discount: the algorithm's γ (for --normalize-reward).
+    OnPolicyAgent(const AgentContext& context, const OnPolicyOptions& options, double discount,
                   std::vector<ReplayField> extra_fields = {});
 
-    // The algorithm's learning from one full rollout: fields [rows, N, ...] in time order. The
+    // The algorithm's learning from one full rollout: fields [rows, N, ...] in time order, with
+    // observations and rewards as normalised when they were stored (if normalisation is on). The
     // algorithm also writes learner_state() (LearningAgent); the base checkpoints the rest.
     virtual Metrics learn_from_rollout(const ReplayStorage& rollout) = 0;
 

@@ -37,6 +37,7 @@ ReplayStorage::ReplayStorage(int64_t capacity, int num_envs, std::vector<ReplayF
         shape.insert(shape.end(), f.shape.begin(), f.shape.end());
         data_.push_back(torch::zeros(shape, torch::TensorOptions().dtype(f.dtype)));
     }
+    views_.resize(specs_.size());
 }
 
 int ReplayStorage::field_index(const std::string& name) const {
@@ -51,6 +52,20 @@ const torch::Tensor& ReplayStorage::field(const std::string& name) const {
     int i = field_index(name);
     if (i < 0) throw std::invalid_argument("replay has no field '" + name + "'");
     return data_[i];
+}
+
+torch::Tensor ReplayStorage::read(const std::string& name, const torch::Tensor& rows,
+                                  const torch::Tensor& env) const {
+    const int i = field_index(name);
+    if (i < 0) throw std::invalid_argument("replay has no field '" + name + "'");
+    torch::Tensor values = data_[i].index({rows, env});
+    return views_[i] ? views_[i](values) : values;
+}
+
+void ReplayStorage::set_view(const std::string& name, View view) {
+    const int i = field_index(name);
+    if (i < 0) throw std::invalid_argument("replay has no field '" + name + "'");
+    views_[i] = std::move(view);
 }
 
 void ReplayStorage::add(const std::vector<std::pair<std::string, torch::Tensor>>& row) {
@@ -122,8 +137,7 @@ ReplayIndex UniformSampler::sample(const ReplayStorage& storage, int64_t batch_s
 
 torch::Tensor UniformSampler::gather(const ReplayStorage& storage, const std::string& name,
                                      const ReplayIndex& index) {
-    const torch::Tensor& f = storage.field(name);
-    return f.index({index.row, index.env});
+    return storage.read(name, index.row, index.env);
 }
 
 TransitionBatch UniformSampler::transitions(const ReplayStorage& storage,

@@ -7,6 +7,7 @@
 
 #include <torch/types.h>
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,9 +37,19 @@ class ReplayStorage {
     // Appends one row: for every field, a tensor [num_envs, ...shape]. Fields must all be given.
     void add(const std::vector<std::pair<std::string, torch::Tensor>>& row);
 
-    // [capacity, num_envs, ...shape]; rows >= size() are not valid yet.
+    // [capacity, num_envs, ...shape]; rows >= size() are not valid yet. The stored values: what
+    // a sampler reads goes through read().
     const torch::Tensor& field(const std::string& name) const;
     bool has_field(const std::string& name) const;
+
+    // What a sampler reads: field[rows, env] (any two index shapes that broadcast), passed
+    // through the field's view when it has one.
+    torch::Tensor read(const std::string& name, const torch::Tensor& rows,
+                       const torch::Tensor& env) const;
+    // A view applied to every read of a field, e.g. the agent's current observation
+    // normalisation over the raw stored observations (docs/normalization.md).
+    using View = std::function<torch::Tensor(const torch::Tensor&)>;
+    void set_view(const std::string& name, View view);
 
     int64_t capacity() const { return capacity_; }
     int num_envs() const { return num_envs_; }
@@ -57,6 +68,7 @@ class ReplayStorage {
     int num_envs_;
     std::vector<ReplayField> specs_;
     std::vector<torch::Tensor> data_;
+    std::vector<View> views_;  // per field; empty: read as stored
     int64_t size_ = 0, cursor_ = 0, total_ = 0;
 };
 

@@ -217,3 +217,11 @@ TEST_CASE("ACER update on two threads gives exactly the one-thread result", "[ac
     // The updates did move the actor (the equality above is not that of two idle agents).
     CHECK_FALSE(acerac::testing::same_parameters(*serial->actor(), *initial->actor()));
 }
+
+TEST_CASE("ACER normalisation: statistics two-pass exact; frozen in evaluation; checkpointed",
+          "[acer][normalization]") {
+    AcerOptions o = pendulum_options();
+    o.off_policy().learning_starts(400).batch_size(32).buffer_size(1000);
+    o.off_policy().normalization().normalize_obs(true).normalize_reward(true);
+    acerac::testing::check_normalization<AcerAgent>(o, o.gamma(), 250);
+}

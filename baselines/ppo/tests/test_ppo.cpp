@@ -516,3 +516,12 @@ TEST_CASE("PPO CLI: a bad --kl-mode is one line and exit 2; --config-set rllib i
         CHECK_THAT(lines[0], Catch::Contains("rllib/" + std::string(env) + ".ini"));
     }
 }
+
+TEST_CASE("PPO normalisation: statistics two-pass exact; frozen in evaluation; checkpointed",
+          "[ppo][normalization]") {
+    PpoOptions o;
+    o.on_policy().horizon(128);
+    o.batch_size(32);
+    o.on_policy().normalization().normalize_obs(true).normalize_reward(true);
+    acerac::testing::check_normalization<PpoAgent>(o, o.gamma(), 250);
+}

@@ -327,3 +327,11 @@ TEST_CASE("SAC --config-set rllib is valid for the four Bullet envs", "[sac][cli
         CHECK(std::system(cmd.c_str()) == 0);
     }
 }
+
+TEST_CASE("SAC normalisation: statistics two-pass exact; frozen in evaluation; checkpointed",
+          "[sac][normalization]") {
+    SacOptions options = pendulum_options();
+    options.off_policy().learning_starts(400).batch_size(32).buffer_size(1000);
+    options.off_policy().normalization().normalize_obs(true).normalize_reward(true);
+    acerac::testing::check_normalization<SacAgent>(options, options.gamma(), 250);
+}

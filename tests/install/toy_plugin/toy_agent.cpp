@@ -22,20 +22,21 @@ struct ToyOptions {
 class ToyAgent : public acerac::OnPolicyAgent {
   public:
     ToyAgent(const acerac::AgentContext& context, const ToyOptions& options)
-        : OnPolicyAgent(context, options.on_policy()),
+        : OnPolicyAgent(context, options.on_policy(), options.gamma()),
           options_(options),
           policy_(context.spec.obs_dim, context.spec.act_dim),
           optimizer_(policy_->parameters(), torch::optim::AdamOptions(options.lr())) {}
 
-    torch::Tensor act(const torch::Tensor& obs, const torch::Tensor&,
-                      acerac::ActMode mode) override {
+  private:
+    // obs arrive normalised when --normalize-obs is on (the base's act() does it).
+    torch::Tensor select_action(const torch::Tensor& obs, const torch::Tensor&,
+                                acerac::ActMode mode) override {
         torch::NoGradGuard no_grad;
         const torch::Tensor mean = policy_->forward(obs);
         if (mode == acerac::ActMode::kDeterministic) return mean;
         return mean + options_.noise_std() * torch::randn(mean.sizes(), exploration_rng());
     }
 
-  private:
     acerac::Metrics learn_from_rollout(const acerac::ReplayStorage& rollout) override {
         const int64_t rows = rollout_rows();
         // Returns-to-go per env column, cut at every episode end (no bootstrap: a toy).
