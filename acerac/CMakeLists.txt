@@ -59,7 +59,8 @@ acerac_add_core_library(agent TORCH
     PUBLIC acerac::vec_env spdlog::spdlog PRIVATE Eigen3::Eigen)
 # Exploration noise processes (white, AR(1), OU, coloured) for any agent.
 acerac_add_core_library(noise TORCH
-    SOURCES core/noise/ar1.cpp core/noise/colored.cpp core/noise/noise.cpp PUBLIC acerac::agent)
+    SOURCES core/noise/ar1.cpp core/noise/colored.cpp core/noise/gsde.cpp core/noise/noise.cpp
+    PUBLIC acerac::agent)
 # The training run: trainer and its parts, run files and lock, time scale, smoothness, threads.
 acerac_add_core_library(run TORCH
     SOURCES core/run/checkpoint.cpp core/run/compute_threads.cpp core/run/config_writer.cpp

@@ -21,8 +21,11 @@ function(acerac_add_test name)
         endif()
     endforeach()
     acerac_set_warnings(${name})
-    # Every Catch2 case is its own ctest test, so CI names the case that failed.
-    catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
+    # Every Catch2 case is its own ctest test, so CI names the case that failed. A case whose
+    # name the discovery cannot pass back (a ';' splits it into CMake list items) would run no
+    # test and exit 0: "No tests ran" fails it instead.
+    catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60
+        PROPERTIES FAIL_REGULAR_EXPRESSION "No tests ran")
 endfunction()
 
 add_subdirectory(core)

@@ -44,9 +44,16 @@ struct AceracOptions {
     // α 0, ar1, ou) has exact window densities (docs/noise.md#acerac), which check() requires.
     ACERAC_OPTION_GROUP(
         NoiseOptions, noise,
-        NoiseOptions().noise("ar1").noise_alpha(0.5).noise_std(0.4).old_name_alpha(true).noise_help(
-            "exploration noise: white (= ar1 with alpha 0), ar1 or ou, with exact window "
-            "densities; pink/colored are refused (not Markov, docs/noise.md#acerac)"));
+        NoiseOptions()
+            .noise("ar1")
+            .noise_alpha(0.5)
+            .noise_std(0.4)
+            .old_name_alpha(true)
+            .gsde_refusal("cannot be gsde for ACERAC: its window densities are those of a Markov "
+                          "noise that does not depend on the state (--algo sac or ppo)")
+            .noise_help(
+                "exploration noise: white (= ar1 with alpha 0), ar1 or ou, with exact window "
+                "densities; pink/colored are refused (not Markov, docs/noise.md#acerac)"));
     ACERAC_OPTION(int64_t, window_length, 4, "longest replayed action sequence tau (paper: 4)",
                   kStepCount, Rule::at_least(1), "tau");
     ACERAC_OPTION(double, b, 2.0,

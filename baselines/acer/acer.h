@@ -26,11 +26,16 @@ struct AcerOptions {
     ACERAC_OPTION(double, gamma, 0.99, "discount factor (paper: 0.99)", kDiscount, Rule::unit());
     // Paper: action std. dev. 0.3 (fixed), white noise. Only white: ACER's per-step density
     // ratios are wrong under correlated noise (docs/noise.md#acer), which check() refuses.
-    ACERAC_OPTION_GROUP(NoiseOptions, noise,
-                        NoiseOptions().noise_std(0.3).noise_help(
-                            "exploration noise: white only; ar1, ou, pink and colored are refused "
-                            "because ACER's per-step density ratios assume independent noise "
-                            "(--algo acerac has exact ones)"));
+    ACERAC_OPTION_GROUP(
+        NoiseOptions, noise,
+        NoiseOptions()
+            .noise_std(0.3)
+            .gsde_refusal("cannot be gsde for ACER: its truncated weights are products of per-step "
+                          "densities, which one exploration matrix shared by many steps no longer "
+                          "gives (--algo sac or ppo)")
+            .noise_help("exploration noise: white only; ar1, ou, pink and colored are refused "
+                        "because ACER's per-step density ratios assume independent noise "
+                        "(--algo acerac has exact ones)"));
     ACERAC_OPTION(double, actor_lr, 1e-5, "actor Adam step-size (paper: 1e-5)", kNone,
                   Rule::positive());
     ACERAC_OPTION(double, critic_lr, 1e-5, "critic Adam step-size (paper: 1e-5)", kNone,

@@ -74,6 +74,7 @@ torch::Tensor clipped_policy_loss(const torch::Tensor& ratio, const torch::Tenso
 
 torch::Tensor clipped_value_loss(const torch::Tensor& values, const torch::Tensor& old_values,
                                  const torch::Tensor& returns, double clip) {
+    if (clip <= 0.0) return (values - returns).pow(2).mean();  // off
     torch::Tensor clipped = old_values + torch::clamp(values - old_values, -clip, clip);
     return torch::max((values - returns).pow(2), (clipped - returns).pow(2)).mean();
 }
@@ -130,8 +131,10 @@ torch::Tensor standardize_batch(const torch::Tensor& advantages) {
 
 namespace {
 
-// Near-zero initial mean and value (output normc 0.01): no early bias.
+// Near-zero initial mean and value (output normc 0.01): no early bias. --init torch keeps
+// LibTorch's own initialisation (SB3 with ortho_init=False).
 MlpOptions network(int64_t in, int64_t out, const PpoOptions& options) {
+    if (options.init() == "torch") return mlp_options(in, out, options.network(), 0.0);
     return mlp_options(in, out, options.network(), 1.0, 0.01);
 }
 
@@ -144,13 +147,25 @@ PpoAgent::PpoAgent(const AgentContext& context, const PpoOptions& options)
       state_log_std_(options_.log_std() == "state"),
       advantage_norm_(parse_advantage_norm(options_.advantage_norm())),
       kl_coeff_(options_.kl_coeff()),
-      noise_(make_noise(options_.noise(), context, exploration_rng())) {
+      noise_(options_.noise().gsde() ? nullptr
+                                     : make_noise(options_.noise(), context, exploration_rng())) {
+    if (options_.noise().gsde() && state_log_std_) {
+        throw std::invalid_argument(
+            "--log-std state and --noise gsde both make the std depend on the state: use one "
+            "(gSDE's std comes from its own log sigma; got --log-std state)");
+    }
     // State-dependent: one output layer gives mean and log-std (both start near 0, normc 0.01).
     policy_ = Mlp(network(obs_dim(), state_log_std_ ? 2 * act_dim() : act_dim(), options_));
     value_ = Mlp(network(obs_dim(), 1, options_));
     std::vector<torch::Tensor> params = policy_->parameters();
     for (auto& p : value_->parameters()) params.push_back(p);
-    if (!state_log_std_) {
+    if (options_.noise().gsde()) {
+        // log σ per feature x action replaces the free log-std (docs/noise.md#gsde).
+        sde_ = std::make_unique<StateDependentNoise>(policy_->feature_dim(), act_dim(),
+                                                     options_.noise().gsde_settings());
+        sde_acting_ = std::make_unique<GsdeActing>(num_envs(), options_.noise().sde_sample_freq());
+        params.push_back(sde_->log_std());
+    } else if (!state_log_std_) {
         log_std_ = torch::full({act_dim()}, options_.init_log_std()).set_requires_grad(true);
         params.push_back(log_std_);
     }
@@ -164,6 +179,10 @@ PpoAgent::PpoAgent(const AgentContext& context, const PpoOptions& options)
 // ---------------------------------------------------------------------------------------------
 
 PpoAgent::Distribution PpoAgent::distribution(const torch::Tensor& obs) {
+    if (sde_) {  // N(mean, Σ_i z_i² σ_ij²) per state
+        const MlpOutput out = policy_->forward_with_features(obs);
+        return {out.output, sde_->state_log_std(sde_->features(out.features))};
+    }
     torch::Tensor out = policy_->forward(obs);
     if (!state_log_std_) return {out, log_std_};
     const int64_t d = act_dim();
@@ -173,6 +192,14 @@ PpoAgent::Distribution PpoAgent::distribution(const torch::Tensor& obs) {
 torch::Tensor PpoAgent::select_action(const torch::Tensor& obs, const torch::Tensor& episode_start,
                                       ActMode mode) {
     torch::NoGradGuard no_grad;
+    if (sde_) {
+        const MlpOutput out = policy_->forward_with_features(obs.to(torch::kFloat32));
+        if (mode == ActMode::kDeterministic) return out.output.contiguous();
+        // SB3: fresh matrices at each rollout's start, and every sde_sample_freq steps in it.
+        const int64_t step = env_steps() / num_envs() % rollout_rows();
+        sde_acting_->before_step(*sde_, step, step == 0, exploration_rng());
+        return out.output + sde_acting_->noise(sde_->features(out.features));
+    }
     const Distribution pi = distribution(obs.to(torch::kFloat32));
     if (mode == ActMode::kDeterministic) return pi.mean.contiguous();
     // Unclipped samples: the env clips, and the stored action keeps the density exact (for white
@@ -256,14 +283,14 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
                                    returns.index({idx}), options_.vf_clip());
             // The same for every state with a free log-std, else averaged over the minibatch.
             torch::Tensor entropy =
-                state_log_std_ ? gaussian_entropy(pi.log_std).mean() : gaussian_entropy(log_std_);
+                per_state_std() ? gaussian_entropy(pi.log_std).mean() : gaussian_entropy(log_std_);
             torch::Tensor loss =
                 policy_loss + options_.vf_coef() * value_loss - options_.ent_coef() * entropy;
             if (penalty_) {
                 // RLlib's penalty: the closed-form KL of the rollout policy to the current one,
                 // averaged over the minibatch (its clipped surrogate stays as well).
                 const torch::Tensor old_ls =
-                    state_log_std_ ? old_log_std.index({idx}) : old_log_std;
+                    per_state_std() ? old_log_std.index({idx}) : old_log_std;
                 torch::Tensor kl =
                     gaussian_kl(old_mean.index({idx}), old_ls, mean, pi.log_std).mean();
                 loss = loss + kl_coeff * kl;
@@ -312,7 +339,7 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
     }
     m.add("train/clip_fraction", clip_frac_sum / n);
     m.add("train/minibatches", static_cast<double>(minibatches));
-    if (state_log_std_) {
+    if (per_state_std()) {
         torch::NoGradGuard no_grad;
         m.add("train/std_mean", torch::exp(distribution(obs).log_std).mean().item<double>());
     } else {
@@ -335,14 +362,19 @@ void PpoAgent::learner_state(StateArchive& state) {
     state.module("policy", *policy_);
     state.module("value", *value_);
     state.optimizer("optimizer", *optimizer_);
-    if (!state_log_std_) state.tensor("log_std", log_std_);
+    if (sde_) {
+        state.tensor("gsde/log_std", sde_->log_std());
+        sde_acting_->state(state, "gsde/acting/", *sde_);
+    } else if (!state_log_std_) {
+        state.tensor("log_std", log_std_);
+    }
     if (penalty_) {
         // The adaptive coefficient is learner state: a resumed run continues with its value.
         torch::Tensor coeff = torch::full({1}, kl_coeff_, torch::kFloat64);
         state.tensor("kl_coeff", coeff);
         kl_coeff_ = coeff.item<double>();
     }
-    state.part("noise/", *noise_);
+    if (noise_) state.part("noise/", *noise_);
 }
 
 ACERAC_REGISTER_AGENT("ppo", PpoAgent, PpoOptions, "Proximal Policy Optimisation, clip variant");

@@ -17,6 +17,7 @@
 
 #include "acerac/core/agent/mlp.h"
 #include "acerac/core/agent/on_policy.h"
+#include "acerac/core/noise/gsde.h"
 #include "acerac/core/noise/noise.h"
 
 namespace acerac::ppo {
@@ -36,8 +37,9 @@ struct PpoOptions {
     ACERAC_OPTION(double, clip, 0.2, "policy ratio clipping coefficient (paper: 0.2)", kNone,
                   Rule::positive());
     ACERAC_OPTION(double, vf_clip, 10.0,
-                  "value prediction clipping around the old value (paper: 10)", kNone,
-                  Rule::positive());
+                  "value prediction clipping around the old value (paper: 10; 0 = off, a plain "
+                  "squared error as SB3's default)",
+                  kNone, Rule::non_negative());
     ACERAC_OPTION(std::string, kl_mode, "stop",
                   "what the target KL does: stop (end the epochs early) or penalty (RLlib: "
                   "adaptive KL penalty in the loss)",
@@ -77,13 +79,20 @@ struct PpoOptions {
                   Rule::positive_finite());
     // Paper: 256, 256; RLlib's fully connected default: tanh.
     ACERAC_OPTION_GROUP(NetworkOptions, network, NetworkOptions());
+    ACERAC_OPTION(std::string, init, "normc",
+                  "weight initialisation: normc (RLlib's: hidden rows of norm 1, output rows of "
+                  "norm 0.01, zero biases) or torch (LibTorch's default Linear init, as SB3 with "
+                  "ortho_init=False)",
+                  kNone, Rule::one_of({"normc", "torch"}));
     // The behaviour noise ε of a = mean + std·ε (white: the paper's PPO). With a correlated
     // process the per-step ratio π_new/π_old is only an approximation (docs/noise.md#ppo).
-    ACERAC_OPTION_GROUP(NoiseOptions, noise,
-                        NoiseOptions().unit_std(true).noise_help(
-                            "behaviour noise epsilon of a = mean + std * epsilon: white, ar1, ou, "
-                            "pink or colored (unit variance); with correlated noise the per-step "
-                            "probability ratio is an approximation (docs/noise.md#ppo)"));
+    ACERAC_OPTION_GROUP(
+        NoiseOptions, noise,
+        NoiseOptions().unit_std(true).allows_gsde(true).sde_log_std_init(0.0).noise_help(
+            "behaviour noise epsilon of a = mean + std * epsilon: white, ar1, ou, "
+            "pink or colored (unit variance); with correlated noise the per-step "
+            "probability ratio is an approximation (docs/noise.md#ppo); or gsde, "
+            "state-dependent exploration, exact per state (docs/noise.md#gsde)"));
     ACERAC_OPTIONS_END;
 
     // A minibatch fits in a rollout; the penalty mode needs a target; advantage_norm's values.
@@ -105,7 +114,8 @@ torch::Tensor compute_gae(const torch::Tensor& rewards, const torch::Tensor& val
 torch::Tensor clipped_policy_loss(const torch::Tensor& ratio, const torch::Tensor& advantages,
                                   double clip);
 
-// RLlib's value loss: mean(max((V - R)^2, (V_old + clip(V - V_old, -c, c) - R)^2)).
+// RLlib's value loss: mean(max((V - R)^2, (V_old + clip(V - V_old, -c, c) - R)^2)); with c = 0
+// the plain mean((V - R)^2) (SB3's clip_range_vf None).
 torch::Tensor clipped_value_loss(const torch::Tensor& values, const torch::Tensor& old_values,
                                  const torch::Tensor& returns, double clip);
 
@@ -152,12 +162,14 @@ class PpoAgent : public OnPolicyAgent {
     PpoAgent(const AgentContext& context, const PpoOptions& options);
 
     // The policy's Gaussian at these observations: mean [B, d] and log-std ([d] when free,
-    // [B, d] when state-dependent).
+    // [B, d] when state-dependent or with gSDE, whose per-state std is docs/noise.md#gsde's).
     struct Distribution {
         torch::Tensor mean;
         torch::Tensor log_std;
     };
     Distribution distribution(const torch::Tensor& obs);
+    StateDependentNoise* gsde() { return sde_.get(); }  // null unless --noise gsde
+    const GsdeActing* gsde_acting() const { return sde_acting_.get(); }
 
     // For tests.
     Mlp& policy() { return policy_; }
@@ -174,12 +186,17 @@ class PpoAgent : public OnPolicyAgent {
 
     PpoOptions options_;
     Mlp policy_{nullptr}, value_{nullptr};
+    // Whether the std depends on the state: a log-std output, or gSDE.
+    bool per_state_std() const { return state_log_std_ || sde_ != nullptr; }
+
     bool penalty_ = false, state_log_std_ = false;
     AdvantageNorm advantage_norm_ = AdvantageNorm::kMinibatch;
     torch::Tensor log_std_;  // [act_dim], with log_std "free" only
     double kl_coeff_ = 0;    // penalty mode: learner state, checkpointed
     std::unique_ptr<torch::optim::Adam> optimizer_;
-    std::unique_ptr<NoiseProcess> noise_;  // behaviour ε, from the exploration stream
+    std::unique_ptr<NoiseProcess> noise_;  // behaviour ε, from the exploration stream (not gSDE)
+    std::unique_ptr<StateDependentNoise> sde_;  // --noise gsde: log σ, trained with the policy
+    std::unique_ptr<GsdeActing> sde_acting_;    // the envs' exploration matrices
 };
 
 }  // namespace acerac::ppo

@@ -28,6 +28,9 @@ MlpOptions network(int64_t in, int64_t out, const SacOptions& options) {
 
 constexpr double kLogStdMin = -20.0;
 constexpr double kLogStdMax = 2.0;
+// SB3's SAC actor clips the gSDE mean (before tanh) to [-2, 2]: tanh(2) = 0.96 leaves the
+// exploration room before the bounds.
+constexpr double kGsdeMeanClip = 2.0;
 
 }  // namespace
 
@@ -39,8 +42,15 @@ torch::Tensor QNetworkImpl::forward(const torch::Tensor& obs, const torch::Tenso
 }
 
 ActorImpl::ActorImpl(int obs_dim, int act_dim, const SacOptions& options)
-    : mlp_(register_module("mlp", Mlp(network(obs_dim, 2 * act_dim, options)))),
+    : mlp_(register_module(
+          "mlp", Mlp(network(obs_dim, options.noise().gsde() ? act_dim : 2 * act_dim, options)))),
       act_dim_(act_dim) {}
+
+MlpOutput ActorImpl::forward_sde(const torch::Tensor& obs) {
+    MlpOutput out = mlp_->forward_with_features(obs);
+    out.output = out.output.clamp(-kGsdeMeanClip, kGsdeMeanClip);
+    return out;
+}
 
 std::pair<torch::Tensor, torch::Tensor> ActorImpl::forward(const torch::Tensor& obs) {
     torch::Tensor out = mlp_->forward(obs);
@@ -96,7 +106,8 @@ SacAgent::SacAgent(const AgentContext& context, const SacOptions& options)
     : OffPolicyAgent(context, option_checks::validated(options).off_policy(), options.gamma()),
       options_(options),
       target_entropy_(options.target_entropy_per_dim() * context.spec.act_dim),
-      noise_(make_noise(options_.noise(), context, exploration_rng())),
+      noise_(options_.noise().gsde() ? nullptr
+                                     : make_noise(options_.noise(), context, exploration_rng())),
       update_pool_(std::make_unique<ThreadPool>(
           options_.simultaneous() ? std::min(context.update_threads, 2) : 1)) {
     actor_ = Actor(obs_dim(), act_dim(), options_);
@@ -108,8 +119,15 @@ SacAgent::SacAgent(const AgentContext& context, const SacOptions& options)
     init_target(*q2_target_, *q2_);
     log_alpha_ = torch::full({1}, std::log(options_.init_alpha())).set_requires_grad(true);
 
+    actor_params_ = actor_->parameters();
+    if (options_.noise().gsde()) {  // log σ per feature x action, learned with the actor
+        sde_ = std::make_unique<StateDependentNoise>(actor_->feature_dim(), act_dim(),
+                                                     options_.noise().gsde_settings());
+        sde_acting_ = std::make_unique<GsdeActing>(num_envs(), options_.noise().sde_sample_freq());
+        actor_params_.push_back(sde_->log_std());
+    }
     const auto adam = torch::optim::AdamOptions(options_.lr());
-    actor_optimizer_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), adam);
+    actor_optimizer_ = std::make_unique<torch::optim::Adam>(actor_params_, adam);
     std::vector<torch::Tensor> q_params = q1_->parameters();
     for (auto& p : q2_->parameters()) q_params.push_back(p);
     q_optimizer_ = std::make_unique<torch::optim::Adam>(q_params, adam);
@@ -129,9 +147,18 @@ torch::Tensor SacAgent::select_action(const torch::Tensor& obs, const torch::Ten
                                       ActMode mode) {
     torch::NoGradGuard no_grad;
     const torch::Tensor x = obs.to(torch::kFloat32);
-    if (mode == ActMode::kDeterministic) return torch::tanh(actor_->forward(x).first);
+    if (mode == ActMode::kDeterministic) {
+        return torch::tanh(sde_ ? actor_->forward_sde(x).output : actor_->forward(x).first);
+    }
     // Uniform actions fill the buffer with broad coverage before the critics are trained.
     if (options_.uniform_warmup() && warming_up()) return uniform_actions(x.size(0));
+    if (sde_) {
+        const MlpOutput out = actor_->forward_sde(x);
+        // Each step starts a collection here (one step between updates): <= 0 draws every step.
+        const int64_t freq = options_.noise().sde_sample_freq();
+        sde_acting_->before_step(*sde_, env_steps() / num_envs(), freq <= 0, exploration_rng());
+        return torch::tanh(out.output + sde_acting_->noise(sde_->features(out.features)));
+    }
     auto [mean, log_std] = actor_->forward(x);
     // ε from the noise process (white by default: the same draws as randn from this stream).
     return squashed_gaussian_sample(mean, log_std, noise_->sample(episode_start)).action;
@@ -148,8 +175,25 @@ torch::Tensor SacAgent::critic_target(const torch::Tensor& reward, const torch::
     batch.reward = reward;
     batch.next_obs = next_obs;
     batch.terminated = terminated;
-    batch.next_noise = torch::randn({next_obs.size(0), act_dim()}, generator, torch::kFloat32);
+    if (sde_) {
+        batch.theta = sde_->draw(1, generator);
+    } else {
+        batch.next_noise = torch::randn({next_obs.size(0), act_dim()}, generator, torch::kFloat32);
+    }
     return critic_target(batch);
+}
+
+SquashedSample SacAgent::policy_sample(const torch::Tensor& obs, const torch::Tensor& noise,
+                                       const torch::Tensor& theta) {
+    if (!sde_) {
+        auto [mean, log_std] = actor_->forward(obs);
+        return squashed_gaussian_sample(mean, log_std, noise);
+    }
+    // u = μ(s) + θᵀz(s), whose density per state is N(μ, Σ_i z_i² σ_ij²) (docs/noise.md#gsde).
+    const MlpOutput out = actor_->forward_sde(obs);
+    const torch::Tensor z = sde_->features(out.features);
+    const torch::Tensor u = out.output + StateDependentNoise::noise(z, theta);
+    return {torch::tanh(u), squashed_gaussian_log_prob(out.output, sde_->state_log_std(z), u)};
 }
 
 torch::Tensor SacAgent::critic_target(const Minibatch& batch) {
@@ -158,8 +202,7 @@ torch::Tensor SacAgent::critic_target(const Minibatch& batch) {
 
 SquashedSample SacAgent::next_action(const Minibatch& batch) {
     torch::NoGradGuard no_grad;
-    auto [mean, log_std] = actor_->forward(batch.next_obs);
-    return squashed_gaussian_sample(mean, log_std, batch.next_noise);
+    return policy_sample(batch.next_obs, batch.next_noise, batch.theta);
 }
 
 torch::Tensor SacAgent::critic_target(const Minibatch& batch, const SquashedSample& next,
@@ -194,14 +237,13 @@ SacAgent::CriticResult SacAgent::critic_half(const Minibatch& batch,
 // lets the critic half accumulate its own at the same time.
 SacAgent::ActorResult SacAgent::actor_half(const Minibatch& batch, double alpha,
                                            const std::function<void()>& after_backward) {
-    auto [mean, log_std] = actor_->forward(batch.obs);
-    SquashedSample pi = squashed_gaussian_sample(mean, log_std, batch.pi_noise);
+    SquashedSample pi = policy_sample(batch.obs, batch.pi_noise, batch.theta);
     torch::Tensor loss = actor_loss(pi.log_prob, q1_->forward(batch.obs, pi.action),
                                     q2_->forward(batch.obs, pi.action), alpha);
     actor_optimizer_->zero_grad();
-    loss.backward({}, c10::nullopt, false, actor_->parameters());
+    loss.backward({}, c10::nullopt, false, actor_params_);
     after_backward();
-    ActorResult result{loss, pi.log_prob, torch::zeros({}), gradient_norm(actor_->parameters())};
+    ActorResult result{loss, pi.log_prob, torch::zeros({}), gradient_norm(actor_params_)};
     actor_step(result);
     return result;
 }
@@ -220,11 +262,16 @@ void SacAgent::actor_step(ActorResult& actor) {
 Metrics SacAgent::gradient_step() {
     const ReplayIndex index =
         UniformSampler::sample(replay(), off_policy_options().batch_size(), sampling_rng());
-    Minibatch batch{UniformSampler::transitions(replay(), index), {}, {}};
-    // Both draws before any network runs, so the two halves never share the stream.
-    const std::vector<int64_t> shape{batch.obs.size(0), act_dim()};
-    batch.next_noise = torch::randn(shape, sampling_rng(), torch::kFloat32);
-    batch.pi_noise = torch::randn(shape, sampling_rng(), torch::kFloat32);
+    Minibatch batch{UniformSampler::transitions(replay(), index), {}, {}, {}};
+    // Both draws before any network runs, so the two halves never share the stream. gSDE: one
+    // matrix for the step (SB3's reset_noise()), shared by a' and a, θ = σ ⊙ ξ reaching log σ.
+    if (sde_) {
+        batch.theta = sde_->draw(1, sampling_rng());
+    } else {
+        const std::vector<int64_t> shape{batch.obs.size(0), act_dim()};
+        batch.next_noise = torch::randn(shape, sampling_rng(), torch::kFloat32);
+        batch.pi_noise = torch::randn(shape, sampling_rng(), torch::kFloat32);
+    }
     const double alpha = this->alpha();
 
     CriticResult critic;
@@ -290,7 +337,12 @@ void SacAgent::learner_state(StateArchive& state) {
     state.optimizer("optimizer/critic", *q_optimizer_);
     state.optimizer("optimizer/alpha", *alpha_optimizer_);
     state.tensor("log_alpha", log_alpha_);
-    state.part("noise/", *noise_);
+    if (sde_) {
+        state.tensor("gsde/log_std", sde_->log_std());
+        sde_acting_->state(state, "gsde/acting/", *sde_);
+    } else {
+        state.part("noise/", *noise_);
+    }
 }
 
 ACERAC_REGISTER_AGENT("sac", SacAgent, SacOptions, "Soft Actor-Critic (Haarnoja et al. 2018)");

@@ -18,6 +18,7 @@
 #include "acerac/core/agent/mlp.h"
 #include "acerac/core/agent/off_policy.h"
 #include "acerac/core/base/thread_pool.h"
+#include "acerac/core/noise/gsde.h"
 #include "acerac/core/noise/noise.h"
 
 namespace acerac::sac {
@@ -71,12 +72,14 @@ struct SacOptions {
     // The ε of the reparameterised action at acting time (white: the paper's SAC). Unit variance:
     // the policy's learned std scales it. As pink-noise-rl, the update keeps white ε and white
     // log-probabilities (docs/noise.md#sac).
-    ACERAC_OPTION_GROUP(NoiseOptions, noise,
-                        NoiseOptions().unit_std(true).noise_help(
-                            "exploration noise of the action's epsilon at acting time: white, "
-                            "ar1, ou, pink or colored (unit variance, scaled by the policy's "
-                            "std); the update is unchanged (white epsilon and log-probabilities, "
-                            "docs/noise.md#sac)"));
+    ACERAC_OPTION_GROUP(
+        NoiseOptions, noise,
+        NoiseOptions().unit_std(true).allows_gsde(true).sde_log_std_init(-3.0).noise_help(
+            "exploration noise of the action's epsilon at acting time: white, "
+            "ar1, ou, pink or colored (unit variance, scaled by the policy's "
+            "std); the update is unchanged (white epsilon and log-probabilities, "
+            "docs/noise.md#sac); or gsde, state-dependent exploration through the "
+            "actor's features, in acting and update alike (docs/noise.md#gsde)"));
     ACERAC_OPTIONS_END;
 
     bool simultaneous() const { return update_order_ == "simultaneous"; }
@@ -125,11 +128,15 @@ class QNetworkImpl : public torch::nn::Module {
 TORCH_MODULE(QNetwork);
 
 // Gaussian policy head: MLP → (mean, log_std), log_std clamped to [-20, 2] (Haarnoja's code)
-// so the variance can neither vanish nor explode early in training.
+// so the variance can neither vanish nor explode early in training. With --noise gsde the MLP
+// outputs the mean only, and its last hidden layer is gSDE's z(s) (docs/noise.md#gsde).
 class ActorImpl : public torch::nn::Module {
   public:
     ActorImpl(int obs_dim, int act_dim, const SacOptions& options);
     std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs);
+    // gSDE: the mean, clipped to [-2, 2] as SB3's clip_mean, and the features.
+    MlpOutput forward_sde(const torch::Tensor& obs);
+    int64_t feature_dim() const { return mlp_->feature_dim(); }
 
   private:
     Mlp mlp_{nullptr};
@@ -148,6 +155,8 @@ class SacAgent : public OffPolicyAgent {
     QNetwork& q2_target() { return q2_target_; }
     double alpha() const;
     torch::Tensor& log_alpha() { return log_alpha_; }
+    StateDependentNoise* gsde() { return sde_.get(); }  // null unless --noise gsde
+    const GsdeActing* gsde_acting() const { return sde_acting_.get(); }
     // The soft Bellman target of eq. 5 for a minibatch, with next actions drawn by `generator`
     // (`terminated` is ignored with bootstrap_at_termination).
     torch::Tensor critic_target(const torch::Tensor& reward, const torch::Tensor& next_obs,
@@ -160,7 +169,11 @@ class SacAgent : public OffPolicyAgent {
     struct Minibatch : TransitionBatch {
         torch::Tensor next_noise;  // ε of a' ~ pi(.|s') in the target
         torch::Tensor pi_noise;    // ε of a ~ pi(.|s) in the actor's loss
+        torch::Tensor theta;       // gSDE: the step's exploration matrix [1, F, A], for both
     };
+    // pi's reparameterised sample at obs: mean + std · ε (white ε), or with gSDE mean + θᵀz(s).
+    SquashedSample policy_sample(const torch::Tensor& obs, const torch::Tensor& noise,
+                                 const torch::Tensor& theta);
     struct CriticResult {
         torch::Tensor loss, q1, grad_norm;
     };
@@ -194,8 +207,11 @@ class SacAgent : public OffPolicyAgent {
     QNetwork q1_{nullptr}, q2_{nullptr}, q1_target_{nullptr}, q2_target_{nullptr};
     torch::Tensor log_alpha_;
     std::unique_ptr<torch::optim::Adam> actor_optimizer_, q_optimizer_, alpha_optimizer_;
-    std::unique_ptr<NoiseProcess> noise_;      // acting-time ε, from the exploration stream
-    std::unique_ptr<ThreadPool> update_pool_;  // actor and critics of a simultaneous step
+    std::unique_ptr<NoiseProcess> noise_;  // acting-time ε, from the exploration stream (not gSDE)
+    std::unique_ptr<StateDependentNoise> sde_;  // --noise gsde: log σ, trained with the actor
+    std::unique_ptr<GsdeActing> sde_acting_;    // the envs' exploration matrices
+    std::vector<torch::Tensor> actor_params_;   // the actor's weights, and log σ with gSDE
+    std::unique_ptr<ThreadPool> update_pool_;   // actor and critics of a simultaneous step
 };
 
 }  // namespace acerac::sac

@@ -54,11 +54,15 @@ struct Td3Options {
                   kNone, Rule::any());
     // Additive exploration noise on the deterministic action; zoo: noise_type normal, noise_std
     // 0.1 (white). Any process of docs/noise.md may replace it: TD3 needs no behaviour density.
-    ACERAC_OPTION_GROUP(NoiseOptions, noise,
-                        NoiseOptions().noise_std(0.1).noise_help(
-                            "exploration noise added to the deterministic action: white (zoo), "
-                            "ar1, ou, pink or colored (docs/noise.md); the update does not "
-                            "depend on it"));
+    ACERAC_OPTION_GROUP(
+        NoiseOptions, noise,
+        NoiseOptions()
+            .noise_std(0.1)
+            .gsde_refusal("cannot be gsde for TD3: its policy is deterministic (gSDE needs a "
+                          "Gaussian policy on state features: --algo sac or ppo)")
+            .noise_help("exploration noise added to the deterministic action: white (zoo), "
+                        "ar1, ou, pink or colored (docs/noise.md); the update does not "
+                        "depend on it"));
     ACERAC_OPTIONS_END;
 };
 

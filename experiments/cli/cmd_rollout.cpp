@@ -36,7 +36,9 @@ struct RolloutArgs {
     std::string out;
     RecordingArgs recording;
     bool noisy = false;  // --noise given: explore around the fixed policy
-    NoiseOptions noise = NoiseOptions().noise_std(0.3);
+    NoiseOptions noise = NoiseOptions().noise_std(0.3).gsde_refusal(
+        "cannot be gsde for a fixed policy: gSDE explores through a trained policy's features "
+        "(acerac train --algo sac or ppo --noise gsde)");
 };
 
 // "random", "zero" or "const:V" (V in the normalised action units [-1, 1]).

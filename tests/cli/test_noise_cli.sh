@@ -10,11 +10,12 @@ fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 pass() { echo "ok: $*"; }
 
-processes="white ar1 ou pink colored"
+processes="white ar1 ou pink colored gsde"
 # What each algorithm accepts (docs/noise.md#how-each-algorithm-uses-the-noise).
 accepts() {
     case $1 in
-        sac | ppo | td3) echo "white ar1 ou pink colored" ;;
+        sac | ppo) echo "white ar1 ou pink colored gsde" ;;
+        td3) echo "white ar1 ou pink colored" ;;
         acerac) echo "white ar1 ou" ;;
         acer) echo "white" ;;
         *) echo "?" ;;
@@ -56,7 +57,7 @@ for algo in $("$bin" algos --names); do
                 --run-dir "$run" > /dev/null 2> "$run.err"
             rc=$?
             if [ $rc -eq 2 ] && [ "$(grep -c . "$run.err")" -eq 1 ] \
-                && grep -q -- "--noise must be" "$run.err" && [ ! -e "$run" ]; then
+                && grep -q -- "--noise \(must\|cannot\) be" "$run.err" && [ ! -e "$run" ]; then
                 pass "$algo refuses --noise $p: $(cat "$run.err")"
             else
                 fail "$algo --noise $p: exit $rc, want 2 and one line: $(cat "$run.err")"
@@ -73,8 +74,10 @@ expect_error() {
         pass "$what"
     else fail "$what: exit $rc: $(cat "$tmp/err")"; fi
 }
-expect_error "unknown process" "--noise must be white, ar1, ou, pink or colored (got 'brown')" \
+expect_error "unknown process" "--noise must be white, ar1, ou, pink, colored or gsde (got 'brown')" \
     train --algo sac --env Pendulum --noise brown --run-dir "$tmp/e1"
+expect_error "rollout of a fixed policy refuses gsde" "--noise cannot be gsde for a fixed policy" \
+    rollout --env Pendulum --policy zero --noise gsde --episodes 1 --out "$tmp/g.csv"
 expect_error "ou theta 0" "--noise-theta" train --algo sac --env Pendulum --noise ou --noise-theta 0 --run-dir "$tmp/e2"
 expect_error "pink with beta 2" "--noise-beta" train --algo ppo --env Pendulum --noise pink --noise-beta 2 --run-dir "$tmp/e3"
 expect_error "bad reset rule" "--noise-reset" train --algo acerac --env Pendulum --noise-reset sometimes --run-dir "$tmp/e4"

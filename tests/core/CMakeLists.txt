@@ -4,4 +4,5 @@ acerac_add_test(test_core
         test_normalization.cpp
     LIBS acerac::components)
 # The exploration noise processes (acerac/core/noise/) and their window likelihoods.
-acerac_add_test(test_noise SOURCES test_ar1_noise.cpp test_noise_processes.cpp LIBS acerac::core)
+acerac_add_test(test_noise SOURCES test_ar1_noise.cpp test_noise_processes.cpp test_gsde.cpp
+    LIBS acerac::core)

@@ -94,7 +94,7 @@ TEST_CASE("an agent's initial state depends on its seed alone", "[registry][seed
     }
 }
 
-TEST_CASE("every option of every algorithm declares a time meaning; names are unique",
+TEST_CASE("every option of every algorithm declares a time meaning - names are unique",
           "[registry][options]") {
     for (const auto& name : acerac::agent_registry().names()) {
         INFO(name);

@@ -264,7 +264,7 @@ TEST_CASE("AR(1) noise redraws only the envs that start an episode", "[ar1][nois
           Approx(sigma * sigma).epsilon(0.03));
 }
 
-TEST_CASE("AR(1) noise: the first step counts as an episode start; save/load continues it",
+TEST_CASE("AR(1) noise: the first step counts as an episode start - save/load continues it",
           "[ar1][noise]") {
     Ar1Noise a(3, 2, 0.5, 0.4, gen(1)), b(3, 2, 0.5, 0.4, gen(1));
     auto first_a = a.sample(torch::zeros({3}, torch::kBool)).clone();

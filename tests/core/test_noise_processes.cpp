@@ -232,7 +232,7 @@ TEST_CASE("reset rule: at-episode-start restarts the envs that start, never does
     }
 }
 
-TEST_CASE("noise processes: one seed, one sequence; checkpoints continue mid-episode", "[noise]") {
+TEST_CASE("noise processes: one seed, one sequence - checkpoints continue mid-episode", "[noise]") {
     const auto starts = std::vector<std::vector<bool>>{
         {true, true, true}, {false, false, false}, {false, true, false}, {false, false, false}};
     auto as_tensor = [](const std::vector<bool>& v) {
@@ -291,8 +291,9 @@ TEST_CASE("make_noise: the names, pink is colored with beta 1, bad values give o
           1.0);
     using Catch::Contains;
     auto bad = [](const NoiseOptions& o, double dt = 0.01) { return noise_of(o, 1, 1, 0, dt); };
-    CHECK_THROWS_WITH(bad(NoiseOptions().noise("brown")),
-                      Contains("--noise must be white, ar1, ou, pink or colored (got 'brown')"));
+    CHECK_THROWS_WITH(
+        bad(NoiseOptions().noise("brown")),
+        Contains("--noise must be white, ar1, ou, pink, colored or gsde (got 'brown')"));
     CHECK_THROWS_WITH(bad(NoiseOptions().noise_std(-1)), Contains("--noise-std"));
     CHECK_THROWS_WITH(bad(NoiseOptions().noise_alpha(1.0)), Contains("--noise-alpha"));
     CHECK_THROWS_WITH(bad(NoiseOptions().noise_theta(0)), Contains("--noise-theta"));

@@ -40,7 +40,7 @@ TEST_CASE("Running moments merged batch by batch equal a two-pass computation", 
     CHECK(torch::allclose(moments.variance(), all.var(0, false), 1e-9, 0.0));
 }
 
-TEST_CASE("Normalizer: off is the identity; clip bounds both parts", "[normalization]") {
+TEST_CASE("Normalizer: off is the identity - clip bounds both parts", "[normalization]") {
     const torch::Tensor obs = torch::tensor({{1.0F, -2.0F}, {3.0F, 4.0F}});
     Normalizer off(NormalizationOptions(), 2, 2, 0.99);
     off.observe_obs(obs);

@@ -28,7 +28,7 @@ TEST_CASE("write_file_atomic replaces the whole file and leaves no temporary", "
     CHECK_THROWS_WITH(read_file(dir.file("missing.txt")), Catch::Contains("missing.txt"));
 }
 
-TEST_CASE("CsvTable writes its header and rows; columns added later are nan before",
+TEST_CASE("CsvTable writes its header and rows - columns added later are nan before",
           "[run_files]") {
     TempDir dir("csv");
     const std::string p = dir.file("t.csv");

@@ -105,7 +105,7 @@ TEST_CASE("Mean frequency weighs by amplitude, not power, and pools dimensions b
     CHECK(action_smoothness(dims, 2, dt, 5.0).mean_freq_hz == Approx(7.0 / 1.5).epsilon(1e-4));
 }
 
-TEST_CASE("Mean frequency of white noise is the mean of the spectrum's frequencies; AR(1) less",
+TEST_CASE("Mean frequency of white noise is the mean of the spectrum's frequencies - AR(1) less",
           "[smoothness][mean_freq]") {
     const int steps = 4000;
     const double dt = 0.0165;
@@ -135,7 +135,7 @@ TEST_CASE("msd of a stationary AR(1) is 2 sigma^2 (1 - alpha) (Monte Carlo over 
     }
 }
 
-TEST_CASE("SmoothnessAccumulator raw sums round trip; three sums of old checkpoints load",
+TEST_CASE("SmoothnessAccumulator raw sums round trip - three sums of old checkpoints load",
           "[smoothness]") {
     acerac::SmoothnessAccumulator acc;
     acc.add({1.0, 0.5, 4.0}, 2.0);

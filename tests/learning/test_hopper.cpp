@@ -1,11 +1,10 @@
-// Each agent learns Hopper through `acerac train` with its configs/Hopper.ini (SAC: its zoo set),
-// on seeds 0 and 1 side by side (check_learns_hopper: on each seed the mean of the last three
-// evaluations, 5 deterministic episodes every 10k steps, beats 1100; standing still for the 1000
-// steps of an episode earns up to about 1020, cli_training.h).
-// Hidden behind [.slow]: a check takes 5 minutes (PPO) to about 4 hours (ACER) on 2 cores. Each
-// budget is one at which both seeds were seen to hop (the measured figures below and in the
-// README's Hopper table).
-// Run: build/release/tests/learning/test_learning "[hopper]"
+// Each agent learns Hopper through `acerac train` with its configs/Hopper.ini (SAC: its
+// zoo-gaussian set), on seeds 0 and 1 side by side (check_learns_hopper: on each seed the mean of
+// the last three evaluations, 5 deterministic episodes every 10k steps, beats 1100; standing still
+// for the 1000 steps of an episode earns up to about 1020, cli_training.h). Hidden behind [.slow]:
+// a check takes 5 minutes (PPO) to about 4 hours (ACER) on 2 cores. Each budget is one at which
+// both seeds were seen to hop (the measured figures below and in the README's Hopper table). Run:
+// build/release/tests/learning/test_learning "[hopper]"
 #include <catch2/catch.hpp>
 
 #include "tests/learning/cli_training.h"
@@ -30,12 +29,13 @@ TEST_CASE("TD3 learns Hopper in 100k steps on two seeds", "[.slow][hopper][td3]"
     acerac::testing::check_learns_hopper("td3", 100000);
 }
 
-// The zoo's settings (--config-set zoo, docs/baselines.md#sac-with-the-zoos-settings): SAC stood
-// still with the paper's Table 3 (configs/Hopper.ini; seed 0 about 900 at 60k-90k) and RLlib's
+// The zoo's settings (--config-set zoo-gaussian, docs/baselines.md#sac-with-the-zoos-settings): SAC
+// stood still with the paper's Table 3 (configs/Hopper.ini; seed 0 about 900 at 60k-90k) and
+// RLlib's
 // (--config-set rllib; 777-923 at 20k-60k). Seeds 0 and 1: 1953 and 2408 (seed 0 fell after
 // 85-181 steps until it hopped at 120k: 1934, 1987, 1826, 2045; seed 1 hopped at 60k). ~1 hour.
 TEST_CASE("SAC learns Hopper in 150k steps on two seeds", "[.slow][hopper][sac]") {
-    acerac::testing::check_learns_hopper("sac", 150000, "--config-set zoo");
+    acerac::testing::check_learns_hopper("sac", 150000, "--config-set zoo-gaussian");
 }
 
 // The paper's settings, which the release ran (docs/baselines.md#acer). Seeds 0 and 1: 2036 and

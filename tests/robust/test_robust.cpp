@@ -32,7 +32,8 @@ namespace fs = std::filesystem;
 using Catch::Contains;
 using Catch::StartsWith;
 
-TEST_CASE("run lock: one holder, named by pid; released on exit and on kill -9", "[robust][lock]") {
+TEST_CASE("run lock: one holder, named by pid - released on exit and on kill -9",
+          "[robust][lock]") {
     robust_test::TempDir dir;
     CHECK(acerac::RunLock::holder(dir.path) == 0);  // no lock file yet
     {

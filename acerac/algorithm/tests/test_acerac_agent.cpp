@@ -194,7 +194,7 @@ TEST_CASE("ACERAC options: paper defaults validate, bad values name the flag",
     CHECK_THROWS_WITH(AceracOptions().adam_eps(0).validate(), Catch::Contains("--adam-eps"));
 }
 
-TEST_CASE("ACERAC noise: any Markov process with its alpha in the densities; colored refused",
+TEST_CASE("ACERAC noise: any Markov process with its alpha in the densities - colored refused",
           "[acerac][options][noise]") {
     using acerac::NoiseOptions;
     auto ctx = pendulum_context(2, 3);
@@ -274,7 +274,7 @@ TEST_CASE("ACERAC TD, psi and both gradients match an independent full-covarianc
     CHECK(max_ref > 1e-3);  // the comparison is not between zeros
 }
 
-TEST_CASE("ACERAC acting: explore adds AR(1) noise and stores A(s); deterministic leaves it alone",
+TEST_CASE("ACERAC acting: explore adds AR(1) noise and stores A(s) - deterministic leaves it alone",
           "[acerac][act]") {
     auto ctx = pendulum_context(3, 5);
     AceracOptions o;
@@ -376,7 +376,7 @@ TEST_CASE("ACERAC update on two threads gives exactly the one-thread result", "[
 }
 
 TEST_CASE(
-    "ACERAC on a hand-built replay: windows stop at episode ends; terminated gives V = 0, "
+    "ACERAC on a hand-built replay: windows stop at episode ends - terminated gives V = 0, "
     "truncated bootstraps V(final obs)",
     "[acerac][truncation]") {
     AceracOptions o;
@@ -409,7 +409,7 @@ TEST_CASE(
                  agent.critic()->forward(agent.replay().field("obs")[0]).item<double>()));
 }
 
-TEST_CASE("ACERAC normalisation: statistics two-pass exact; frozen in evaluation; checkpointed",
+TEST_CASE("ACERAC normalisation: statistics two-pass exact - frozen in evaluation - checkpointed",
           "[acerac][normalization]") {
     AceracOptions o;
     o.network().hidden({32, 32});

@@ -137,7 +137,7 @@ TEST_CASE("windows match a brute-force episode walk (not full, full, wrapped)", 
     }
 }
 
-TEST_CASE("windows are cut after ends; termination and truncation stay apart", "[window]") {
+TEST_CASE("windows are cut after ends - termination and truncation stay apart", "[window]") {
     // env 0: episode of 3 steps, terminated; then 3 steps, truncated; then running.
     std::vector<Step> s = {{0, true, End::kNone},        {0, false, End::kNone},
                            {0, false, End::kTerminated}, {1, true, End::kNone},

@@ -167,7 +167,7 @@ MlpImpl::MlpImpl(const MlpOptions& options) : options_(options) {
     }
 }
 
-torch::Tensor MlpImpl::forward(torch::Tensor x) {
+torch::Tensor MlpImpl::hidden(torch::Tensor x) {
     const bool batched_2d = x.dim() == 2;
     for (size_t i = 0; i + 1 < layers_.size(); ++i) {
         auto& l = layers_[i];
@@ -179,7 +179,14 @@ torch::Tensor MlpImpl::forward(torch::Tensor x) {
             x = torch::relu(l->forward(x));
         }
     }
-    return layers_.back()->forward(x);
+    return x;
+}
+
+torch::Tensor MlpImpl::forward(torch::Tensor x) { return layers_.back()->forward(hidden(x)); }
+
+MlpOutput MlpImpl::forward_with_features(torch::Tensor x) {
+    torch::Tensor features = hidden(x);
+    return {layers_.back()->forward(features), features};
 }
 
 torch::Tensor q_value(Mlp& critic, const torch::Tensor& obs, const torch::Tensor& action) {

@@ -45,14 +45,26 @@ struct MlpOptions {
 MlpOptions mlp_options(int64_t in, int64_t out, const NetworkOptions& network,
                        double normc_scale = 1.0, double output_normc_scale = -1.0);
 
+// The output and the last hidden layer's activations it is computed from (gSDE's features).
+struct MlpOutput {
+    torch::Tensor output;    // [B, out]
+    torch::Tensor features;  // [B, hidden.back()]
+};
+
 // Linear layers with activation between them and a linear output.
 class MlpImpl : public torch::nn::Module {
   public:
     explicit MlpImpl(const MlpOptions& options);
     torch::Tensor forward(torch::Tensor x);
+    MlpOutput forward_with_features(torch::Tensor x);
+    int64_t feature_dim() const {  // the inputs themselves without hidden layers
+        return options_.hidden.empty() ? options_.in : options_.hidden.back();
+    }
     const MlpOptions& options() const { return options_; }
 
   private:
+    torch::Tensor hidden(torch::Tensor x);  // through every hidden layer
+
     MlpOptions options_;
     std::vector<torch::nn::Linear> layers_;
 };

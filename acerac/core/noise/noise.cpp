@@ -104,11 +104,20 @@ bool is_markov_noise(const std::string& name) {
 }
 
 void NoiseOptions::check() const {
+    if (gsde() && !allows_gsde_) option_checks::bad_flag("noise", "'gsde'", gsde_refusal_);
     if (noise_ == "pink" && noise_beta_ != 1.0) {
         option_checks::bad_flag(
             "noise_beta", format_double(noise_beta_),
             "must be 1 with --noise pink (use --noise colored for other exponents)");
     }
+}
+
+GsdeSettings NoiseOptions::gsde_settings() const {
+    GsdeSettings settings;
+    settings.log_std_init = sde_log_std_init_;
+    settings.expln = sde_expln_;
+    settings.learn_features = sde_learn_features_;
+    return settings;
 }
 
 NoiseReset NoiseOptions::reset_rule() const {
@@ -141,6 +150,11 @@ std::unique_ptr<NoiseProcess> make_noise(const NoiseOptions& options, int num_en
         return std::make_unique<Ar1Noise>(num_envs, dim,
                                           std::exp(-options.noise_theta() * control_dt), sigma,
                                           std::move(generator), reset, "ou");
+    }
+    if (name == "gsde") {  // allowed by the options, but not a process
+        throw std::logic_error(
+            "--noise gsde is drawn through the policy's features: the agent builds a "
+            "StateDependentNoise (acerac/core/noise/gsde.h), not a noise process");
     }
     // pink, colored
     const int64_t chunk = options.noise_chunk() > 0 ? options.noise_chunk() : episode_length;

@@ -19,6 +19,7 @@
 #include "acerac/core/agent/options.h"
 #include "acerac/core/archive/state_archive.h"
 #include "acerac/core/archive/tensor_archive.h"
+#include "acerac/core/noise/gsde.h"
 
 namespace acerac {
 
@@ -98,10 +99,16 @@ struct NoiseOptions {
     using Text = const char*;
     TORCH_ARG(Text, noise_help) =
         "exploration noise process: white, ar1, ou, pink or colored (docs/noise.md)";
+    // The policy is a Gaussian on state features, so that --noise gsde applies (SAC, PPO): the
+    // sde_* options are offered. Otherwise gsde is refused with `gsde_refusal`, the reason.
+    TORCH_ARG(bool, allows_gsde) = false;
+    TORCH_ARG(Text, gsde_refusal) =
+        "cannot be gsde for this algorithm: gSDE needs a policy that is a Gaussian on state "
+        "features (--algo sac or ppo)";
 
     ACERAC_OPTIONS_BEGIN;
     ACERAC_OPTION(std::string, noise, "white", noise_help_, kNone,
-                  Rule::one_of({"white", "ar1", "ou", "pink", "colored"}));
+                  Rule::one_of({"white", "ar1", "ou", "pink", "colored", "gsde"}));
     ACERAC_OPTION_IF(!unit_std_, double, noise_std, 1.0,
                      "stationary standard deviation sigma of the exploration noise, normalised "
                      "units",
@@ -122,9 +129,28 @@ struct NoiseOptions {
     ACERAC_OPTION(int64_t, noise_chunk, 0,
                   "--noise pink/colored: FFT chunk length in steps (0 = the env's episode length)",
                   kStepCount, Rule::at_least(0));
+    // gSDE (docs/noise.md#gsde), SB3's names and defaults.
+    ACERAC_OPTION_IF(allows_gsde_, int64_t, sde_sample_freq, -1,
+                     "--noise gsde: vector steps between redraws of the exploration matrices (<= "
+                     "0: at each rollout start for PPO, every step for SAC)",
+                     kStepCount, Rule::any());
+    ACERAC_OPTION_IF(allows_gsde_, double, sde_log_std_init, -2.0,
+                     "--noise gsde: initial log sigma of every feature x action entry", kNone,
+                     Rule::finite());
+    ACERAC_OPTION_IF(allows_gsde_, bool, sde_learn_features, false,
+                     "--noise gsde: let the exploration's gradients train the policy's features "
+                     "(else detached)",
+                     kNone, Rule::any());
+    ACERAC_OPTION_IF(allows_gsde_, bool, sde_expln, false,
+                     "--noise gsde: sigma = expln(log sigma), which grows like a log above 1, "
+                     "instead of exp",
+                     kNone, Rule::any());
     ACERAC_OPTIONS_END;
 
-    void check() const;  // pink has beta 1
+    void check() const;  // pink has beta 1; gsde only where allowed
+
+    bool gsde() const { return noise_ == "gsde"; }
+    GsdeSettings gsde_settings() const;
 
     double sigma() const { return unit_std_ ? 1.0 : noise_std_; }
     NoiseReset reset_rule() const;  // after validate()

@@ -172,7 +172,7 @@ TEST_CASE("ACER learns Pendulum (acerac train, median of 3 seeds)", "[acer][lear
 }
 
 TEST_CASE(
-    "ACER on a hand-built replay: first-step weights are 1 on-policy; terminated rows stop "
+    "ACER on a hand-built replay: first-step weights are 1 on-policy - terminated rows stop "
     "the bootstrap, truncated rows bootstrap",
     "[acer][truncation]") {
     AcerOptions o = pendulum_options();
@@ -218,7 +218,7 @@ TEST_CASE("ACER update on two threads gives exactly the one-thread result", "[ac
     CHECK_FALSE(acerac::testing::same_parameters(*serial->actor(), *initial->actor()));
 }
 
-TEST_CASE("ACER normalisation: statistics two-pass exact; frozen in evaluation; checkpointed",
+TEST_CASE("ACER normalisation: statistics two-pass exact - frozen in evaluation - checkpointed",
           "[acer][normalization]") {
     AcerOptions o = pendulum_options();
     o.off_policy().learning_starts(400).batch_size(32).buffer_size(1000);

@@ -110,6 +110,11 @@ TEST_CASE("PPO clipped objective and value loss match hand computations", "[ppo]
                                       torch::zeros({3}, torch::kFloat64),
                                       torch::tensor({2.0, 0.0, -20.0}, torch::kFloat64), 10.0);
     CHECK(vl.item<double>() == Approx((1.0 + 400.0 + 100.0) / 3));
+    // Clip 0 is off: the plain mean squared error, (1 + 400 + 25) / 3.
+    auto plain = ppo::clipped_value_loss(torch::tensor({1.0, 20.0, -15.0}, torch::kFloat64),
+                                         torch::zeros({3}, torch::kFloat64),
+                                         torch::tensor({2.0, 0.0, -20.0}, torch::kFloat64), 0.0);
+    CHECK(plain.item<double>() == Approx((1.0 + 400.0 + 25.0) / 3));
 
     // KL estimate: mean((r - 1) - log r) for r = 2, 1.
     auto kl = ppo::approx_kl(torch::tensor({std::log(2.0), 0.0}, torch::kFloat64));
@@ -494,7 +499,7 @@ TEST_CASE("PPO RLlib options reject bad values naming the flag", "[ppo]") {
         PpoOptions().kl_mode("penalty").log_std("state").advantage_norm("batch").validate());
 }
 
-TEST_CASE("PPO CLI: a bad --kl-mode is one line and exit 2; --config-set rllib is valid",
+TEST_CASE("PPO CLI: a bad --kl-mode is one line and exit 2 - --config-set rllib is valid",
           "[ppo][cli]") {
     for (const std::string flag : {"--kl-mode", "--log-std", "--advantage-norm"}) {
         INFO(flag);
@@ -517,11 +522,106 @@ TEST_CASE("PPO CLI: a bad --kl-mode is one line and exit 2; --config-set rllib i
     }
 }
 
-TEST_CASE("PPO normalisation: statistics two-pass exact; frozen in evaluation; checkpointed",
+TEST_CASE("PPO normalisation: statistics two-pass exact - frozen in evaluation - checkpointed",
           "[ppo][normalization]") {
     PpoOptions o;
     o.on_policy().horizon(128);
     o.batch_size(32);
     o.on_policy().normalization().normalize_obs(true).normalize_reward(true);
     acerac::testing::check_normalization<PpoAgent>(o, o.gamma(), 250);
+}
+
+namespace {
+
+PpoOptions gsde_options(int64_t sample_freq) {
+    PpoOptions o;
+    o.on_policy().horizon(16);
+    o.batch_size(8);
+    o.network().hidden({16, 16});
+    o.noise().noise("gsde").sde_sample_freq(sample_freq).sde_log_std_init(-1.0);
+    return o;
+}
+
+}  // namespace
+
+TEST_CASE("PPO gSDE: the policy's Gaussian per state has variance sum_i z_i^2 sigma_ij^2",
+          "[ppo][gsde]") {
+    PpoOptions o = gsde_options(-1);
+    auto agent = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(1, 2), o);
+    {
+        torch::NoGradGuard no_grad;
+        agent->gsde()->log_std().copy_(torch::linspace(-1.5, 0.5, 16).reshape({16, 1}));
+    }
+    torch::NoGradGuard no_grad;
+    const torch::Tensor obs = torch::randn({3, 3});
+    const PpoAgent::Distribution pi = agent->distribution(obs);
+    const acerac::MlpOutput out = agent->policy()->forward_with_features(obs);
+    const torch::Tensor sigma = agent->gsde()->log_std().exp();
+    CHECK(torch::equal(pi.mean, out.output));
+    for (int b = 0; b < 3; ++b) {
+        double var = 1e-6;
+        for (int i = 0; i < 16; ++i)
+            var += std::pow(out.features[b][i].item<double>() * sigma[i][0].item<double>(), 2);
+        INFO("state " << b);
+        CHECK(pi.log_std[b][0].item<double>() == Approx(0.5 * std::log(var)).epsilon(1e-5));
+    }
+}
+
+TEST_CASE("PPO gSDE acting: matrices drawn at each rollout start and every --sde-sample-freq",
+          "[ppo][gsde]") {
+    // 2 envs, horizon 16: rollouts of 8 rows; a draw at rows 0 and 4 of each (frequency 4), and
+    // with -1 at row 0 only.
+    for (int64_t freq : {4, -1}) {
+        INFO("sde_sample_freq " << freq);
+        auto agent = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(2, 3),
+                                                  gsde_options(freq));
+        auto env = acerac::testing::pendulum(2, 3);
+        torch::Tensor previous;
+        for (int t = 0; t < 20; ++t) {
+            const torch::Tensor obs = env->obs().clone();
+            const torch::Tensor a =
+                agent->act(obs, env->episode_start(), acerac::ActMode::kExplore).clone();
+            const torch::Tensor matrices = agent->gsde_acting()->matrices().clone();
+            {
+                torch::NoGradGuard no_grad;
+                const acerac::MlpOutput out = agent->policy()->forward_with_features(obs);
+                const torch::Tensor eps =
+                    torch::bmm(out.features.unsqueeze(1), matrices).squeeze(1);
+                CHECK(torch::allclose(a, out.output + eps, 1e-5, 1e-6));
+            }
+            const int row = t % 8;
+            const bool drawn = row == 0 || (freq > 0 && row % freq == 0);
+            INFO("step " << t);
+            if (t > 0) CHECK(torch::equal(matrices, previous) == !drawn);
+            previous = matrices;
+            agent->observe(env->step(a));
+            if (agent->ready_to_update()) agent->update();
+        }
+    }
+}
+
+TEST_CASE("PPO gSDE save/load round trip gives identical actions and updates",
+          "[ppo][gsde][checkpoint]") {
+    acerac::testing::check_round_trip<PpoAgent>(gsde_options(3), 300, 200);
+}
+
+TEST_CASE("PPO gSDE with a state-dependent log-std output is refused", "[ppo][gsde]") {
+    PpoOptions o = gsde_options(-1);
+    o.log_std("state");
+    CHECK_THROWS_WITH(PpoAgent(acerac::testing::pendulum_context(1, 0), o),
+                      Catch::Contains("--log-std state") && Catch::Contains("--noise gsde"));
+}
+
+TEST_CASE("PPO --init torch keeps LibTorch's initialisation, normc sets row norms", "[ppo][init]") {
+    PpoOptions normc, torch_init;
+    torch_init.init("torch");
+    auto a = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(1, 2), normc);
+    auto b = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(1, 2), torch_init);
+    // normc: every output row of the first layer has norm 1, biases 0; LibTorch: uniform in
+    // +-1/sqrt(fan_in) (fan_in 3: rows of norm about 0.6 at most), biases non-zero.
+    const torch::Tensor wa = a->policy()->parameters()[0], wb = b->policy()->parameters()[0];
+    CHECK(torch::allclose(wa.norm(2, 1), torch::ones({wa.size(0)}), 1e-5, 1e-5));
+    CHECK(wb.abs().max().item<double>() <= 1.0 / std::sqrt(3.0) + 1e-6);
+    CHECK(b->policy()->parameters()[1].abs().sum().item<double>() > 0.0);
+    CHECK_THROWS_WITH(PpoOptions().init("xavier").validate(), Catch::Contains("--init"));
 }

@@ -328,10 +328,93 @@ TEST_CASE("SAC --config-set rllib is valid for the four Bullet envs", "[sac][cli
     }
 }
 
-TEST_CASE("SAC normalisation: statistics two-pass exact; frozen in evaluation; checkpointed",
+TEST_CASE("SAC normalisation: statistics two-pass exact - frozen in evaluation - checkpointed",
           "[sac][normalization]") {
     SacOptions options = pendulum_options();
     options.off_policy().learning_starts(400).batch_size(32).buffer_size(1000);
     options.off_policy().normalization().normalize_obs(true).normalize_reward(true);
     acerac::testing::check_normalization<SacAgent>(options, options.gamma(), 250);
+}
+
+namespace {
+
+SacOptions gsde_options(int64_t sample_freq) {
+    SacOptions o = pendulum_options();
+    o.noise().noise("gsde").sde_sample_freq(sample_freq);
+    o.network().hidden({32, 32});
+    return o;
+}
+
+}  // namespace
+
+TEST_CASE("SAC gSDE: the soft target's next actions and log-densities are gSDE's", "[sac][gsde]") {
+    SacOptions options = gsde_options(-1);
+    options.gamma(0.9);
+    options.off_policy().learning_starts(2).batch_size(2);
+    auto agent = acerac::make_agent<SacAgent>(acerac::testing::pendulum_context(1, 4), options);
+    {
+        torch::NoGradGuard no_grad;  // distinct σ_ij, so that a wrong index shows
+        agent->gsde()->log_std().copy_(torch::linspace(-2.0, 0.0, 32).reshape({32, 1}));
+    }
+    const auto rows = acerac::testing::feed_terminated_then_truncated(*agent, 3);
+    torch::Generator g1 = at::detail::createCPUGenerator(5), g2 = at::detail::createCPUGenerator(5);
+    const torch::Tensor y = agent->critic_target(rows.reward, rows.next_obs, rows.terminated, g1);
+    // Independently: θ from the same stream, u = μ + θᵀz, its Gaussian per state by explicit
+    // sums, the tanh correction as log(1 - tanh²) directly.
+    torch::NoGradGuard no_grad;
+    const acerac::MlpOutput out = agent->actor()->forward_sde(rows.next_obs);
+    const torch::Tensor sigma = agent->gsde()->log_std().exp();
+    const torch::Tensor theta = sigma * torch::randn({1, 32, 1}, g2, torch::kFloat32)[0];
+    const torch::Tensor z = out.features[1];
+    double u = out.output[1][0].item<double>(), var = 1e-6;
+    for (int i = 0; i < 32; ++i) {
+        u += z[i].item<double>() * theta[i][0].item<double>();
+        var += std::pow(z[i].item<double>() * sigma[i][0].item<double>(), 2);
+    }
+    const double log_prob = normal_log_pdf(u, out.output[1][0].item<double>(), std::sqrt(var)) -
+                            std::log(1.0 - std::pow(std::tanh(u), 2));
+    const torch::Tensor a = torch::tensor({{static_cast<float>(std::tanh(u))}});
+    const torch::Tensor s1 = rows.next_obs[1].unsqueeze(0);
+    const double q1 = agent->q1_target()->forward(s1, a)[0].item<double>();
+    const double q2 = agent->q2_target()->forward(s1, a)[0].item<double>();
+    const double expected =
+        rows.reward[1].item<double>() + 0.9 * (std::min(q1, q2) - agent->alpha() * log_prob);
+    CHECK(y[1].item<double>() == Approx(expected).epsilon(1e-4));
+}
+
+TEST_CASE("SAC gSDE acting: theta^T z(s) kept for --sde-sample-freq steps, then redrawn",
+          "[sac][gsde]") {
+    SacOptions options = gsde_options(4);
+    options.uniform_warmup(false);
+    auto agent = acerac::make_agent<SacAgent>(acerac::testing::pendulum_context(2, 3), options);
+    auto env = acerac::testing::pendulum(2, 3);
+    torch::Tensor previous;
+    for (int t = 0; t < 12; ++t) {
+        const torch::Tensor obs = env->obs().clone(), start = env->episode_start().clone();
+        const torch::Tensor a = agent->act(obs, start, acerac::ActMode::kExplore).clone();
+        const torch::Tensor matrices = agent->gsde_acting()->matrices().clone();
+        INFO("step " << t);
+        // The exploration is the matrices' map of this state's features.
+        torch::NoGradGuard no_grad;
+        const acerac::MlpOutput out = agent->actor()->forward_sde(obs);
+        const torch::Tensor eps = torch::bmm(out.features.unsqueeze(1), matrices).squeeze(1);
+        CHECK(torch::allclose(a, torch::tanh(out.output + eps), 1e-5, 1e-6));
+        if (t > 0) CHECK(torch::equal(matrices, previous) == (t % 4 != 0));
+        CHECK_FALSE(torch::equal(matrices[0], matrices[1]));  // one matrix per env
+        previous = matrices;
+        agent->observe(env->step(a));
+    }
+}
+
+TEST_CASE("SAC gSDE save/load round trip gives identical actions and updates",
+          "[sac][gsde][checkpoint]") {
+    SacOptions options = gsde_options(5);
+    options.off_policy().learning_starts(100).batch_size(32);
+    acerac::testing::check_round_trip<SacAgent>(options, 150, 60);
+}
+
+TEST_CASE("SAC with gSDE learns Pendulum (acerac train, median of 3 seeds)",
+          "[sac][gsde][learning]") {
+    acerac::testing::check_learns_pendulum("sac", 8000, 2000, -400,
+                                           "--noise gsde --sde-sample-freq 8");
 }

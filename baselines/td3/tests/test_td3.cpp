@@ -228,7 +228,7 @@ TEST_CASE("TD3 learns Pendulum (acerac train, median of 3 seeds)", "[td3][learni
     acerac::testing::check_learns_pendulum("td3", 8000, 2000, -250);
 }
 
-TEST_CASE("TD3 normalisation: statistics two-pass exact; frozen in evaluation; checkpointed",
+TEST_CASE("TD3 normalisation: statistics two-pass exact - frozen in evaluation - checkpointed",
           "[td3][normalization]") {
     Td3Options options = pendulum_options();
     options.off_policy().learning_starts(400).batch_size(32).buffer_size(1000);
