@@ -13,7 +13,8 @@ add_library(acerac_cli_commands STATIC
     cli/cmd_train.cpp
     cli/option_flags.cpp
     cli/plugins.cpp
-    cli/recording.cpp)
+    cli/recording.cpp
+    cli/run_loading.cpp)
 target_link_libraries(acerac_cli_commands PUBLIC acerac::core acerac::render CLI11::CLI11)
 # `acerac plot` and the other tools run the source tree's scripts from the build tree, their
 # installed copies (below) once installed.

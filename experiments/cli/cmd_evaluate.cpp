@@ -2,21 +2,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 
 #include "acerac/core/agent/agent.h"
-#include "acerac/core/base/config_file.h"
 #include "acerac/core/base/strings.h"
 #include "acerac/core/env/env_registry.h"
-#include "acerac/core/run/checkpoint.h"
 #include "acerac/core/run/evaluation.h"
-#include "acerac/core/run/run_setup.h"
 #include "acerac/core/run/trainer.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
 #include "experiments/cli/recording.h"
-
-namespace fs = std::filesystem;
+#include "experiments/cli/run_loading.h"
 
 namespace acerac::cli {
 
@@ -82,44 +77,26 @@ void run_evaluate(const EvaluateArgs& args) {
     if (args.seed < 0) {
         throw std::invalid_argument("--seed must be >= 0 (got " + std::to_string(args.seed) + ")");
     }
-    const std::string config = args.run_dir + "/config.ini";
-    const std::string checkpoint = Checkpoint::path_in(args.run_dir);
-    if (!fs::exists(config)) {
-        throw std::invalid_argument("--run-dir: '" + args.run_dir +
-                                    "' is not a run folder (no config.ini)");
-    }
-    if (!fs::exists(checkpoint)) {
-        throw std::invalid_argument("--run-dir: '" + args.run_dir + "' has no " + kCheckpointFile +
-                                    " (the run wrote none: --checkpoint-every 0, or it was "
-                                    "stopped before its first checkpoint)");
-    }
-    // The run's options, read through the same parser as `train --config`.
-    CLI::App holder;
-    const ConfigFile file = read_config_file(config);
-    std::string algo = file.value("algo"), env = file.value("env");
-    TrainOptions options;
-    auto factory = agent_registry().get(algo).make_factory();
-    bind_options(&holder, options, *factory);
-    apply_config(&holder, file, renamed_options(options, factory.get()), {"algo", "env"});
-    const EnvEntry& env_entry = env_registry().get(env);
-    const EnvOptions env_options = run_env_options(options);
+    LoadedRun run = [&] {
+        try {
+            return load_run(args.run_dir);
+        } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument(std::string("--run-dir: ") + e.what());
+        }
+    }();
+    const std::string& algo = run.algo;
+    const TrainOptions& options = run.options;
+    const EnvEntry& env_entry = env_registry().get(run.env);
+    const EnvOptions& env_options = run.env_options;
+    Agent* agent = run.agent.get();
     // Episodes run kBatch at a time and their rows are printed as each batch ends, so memory
     // stays that of kBatch envs however many episodes are asked for.
     const int batch = static_cast<int>(std::min<int64_t>(args.episodes, kBatch));
-    auto eval_env = make_vec_env(env, env_options, batch, 1);
-    AgentContext context{eval_env->spec(), static_cast<int>(options.num_envs()),
-                         static_cast<uint64_t>(options.seed()), 1};
-    auto agent = factory->make(context);
-    // Before any work: a bad --record target fails at once.
+    auto eval_env = make_vec_env(run.env, env_options, batch, 1);
+    // Before any episode: a bad --record target fails at once.
     std::unique_ptr<render::Recorder> recorder;
     if (args.recording.wanted())
         recorder = make_recorder(args.recording, eval_env->spec(), env_entry.name + "  " + algo);
-
-    // The agent alone: the loop's state and the global generator stay as they are.
-    CheckpointParts parts;
-    parts.agent = agent.get();
-    parts.global_rng = false;
-    Checkpoint(checkpoint, algo, env_entry.name).load(parts);
     std::printf("episode,seed,return,length\n");
     EpisodeTotals totals;
     for (int64_t first = 0; first < args.episodes; first += batch) {
@@ -147,7 +124,7 @@ void run_evaluate(const EvaluateArgs& args) {
     std::fprintf(stderr,
                  "%s on %s, checkpoint at step %lld: return %.2f ± %.2f over %lld episodes, "
                  "length %.1f, action msd %.4f, mean frequency %.2f Hz\n",
-                 algo.c_str(), env_entry.name.c_str(), static_cast<long long>(parts.counters.step),
+                 algo.c_str(), env_entry.name.c_str(), static_cast<long long>(run.step),
                  r.return_mean, r.return_std, static_cast<long long>(args.episodes), r.length_mean,
                  r.smoothness.msd, r.smoothness.mean_freq_hz);
 }

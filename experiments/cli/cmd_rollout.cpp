@@ -1,15 +1,19 @@
-// acerac rollout: fixed policies (random, zero, constant) on any env, one CSV row per episode
-// (return, length and the smoothness of its actions); with --record / --frames it also films them
-// (experiments/render).
+// acerac rollout: fixed policies (random, zero, constant) on any env, or a run's trained policy
+// (its deterministic actions, with the run's observation normalisation), one CSV row per episode
+// (return, length and the smoothness of its actions); --noise explores around the policy; with
+// --record / --frames it also films them (experiments/render).
 #include <torch/torch.h>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 
+#include "acerac/core/agent/agent.h"
 #include "acerac/core/agent/seeding.h"
 #include "acerac/core/base/memory_budget.h"
 #include "acerac/core/base/strings.h"
@@ -21,6 +25,7 @@
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
 #include "experiments/cli/recording.h"
+#include "experiments/cli/run_loading.h"
 #include "experiments/render/recorder.h"
 
 namespace acerac::cli {
@@ -37,13 +42,14 @@ struct RolloutArgs {
     RecordingArgs recording;
     bool noisy = false;  // --noise given: explore around the fixed policy
     NoiseOptions noise = NoiseOptions().noise_std(0.3).gsde_refusal(
-        "cannot be gsde for a fixed policy: gSDE explores through a trained policy's features "
-        "(acerac train --algo sac or ppo --noise gsde)");
+        "cannot be gsde in rollout: its processes are added to the policy's actions, while gSDE "
+        "explores through a trained policy's features (acerac train --algo sac or ppo --noise "
+        "gsde)");
 };
 
-// "random", "zero" or "const:V" (V in the normalised action units [-1, 1]).
+// "random", "zero", "const:V" (V in the normalised action units [-1, 1]) or a run folder.
 struct FixedPolicy {
-    enum Kind { kRandom, kConstant } kind = kRandom;
+    enum Kind { kRandom, kConstant, kRun } kind = kRandom;
     double value = 0.0;
 };
 
@@ -56,8 +62,31 @@ FixedPolicy parse_policy(const std::string& text) {
             throw std::invalid_argument("--policy: '" + text + "' is not finite");
         return {FixedPolicy::kConstant, v};
     }
+    if (std::filesystem::is_directory(text)) return {FixedPolicy::kRun, 0.0};
     throw std::invalid_argument("--policy: unknown policy '" + text +
-                                "' (choices: random, zero, const:V)");
+                                "' (choices: random, zero, const:V, or a run folder)");
+}
+
+// --policy RUN_DIR: the run's agent; --env and --time-scale, when given, must be the run's.
+LoadedRun load_policy_run(const RolloutArgs& args) {
+    LoadedRun run = [&] {
+        try {
+            return load_run(args.policy);
+        } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument(std::string("--policy: ") + e.what());
+        }
+    }();
+    if (!args.env.empty() && env_registry().get(args.env).name != run.env) {
+        throw std::invalid_argument("--env " + args.env + ": the run in '" + args.policy +
+                                    "' was trained on " + run.env + " (leave --env out)");
+    }
+    if (args.time_scale != 1 && args.time_scale != run.env_options.time_scale) {
+        throw std::invalid_argument("--time-scale " + std::to_string(args.time_scale) +
+                                    ": the run in '" + args.policy + "' was trained at " +
+                                    std::to_string(run.env_options.time_scale) +
+                                    " (leave --time-scale out)");
+    }
+    return run;
 }
 
 void run_rollout(const RolloutArgs& args) {
@@ -76,9 +105,16 @@ void run_rollout(const RolloutArgs& args) {
     const FixedPolicy policy = parse_policy(args.policy);
     EnvOptions options;
     options.time_scale = checked_time_scale(args.time_scale);
+    // A run's policy acts on the run's env, as the run made it (time scale included).
+    std::optional<LoadedRun> run;
+    if (policy.kind == FixedPolicy::kRun) {
+        run = load_policy_run(args);
+        options = run->env_options;
+    }
+    const std::string env_name = run ? run->env : args.env;
     // One env stepped directly, with the VecEnv's action mapping (normalised [-1, 1] onto the
     // env's bounds) and episode bookkeeping, so the returns are those of a VecEnv rollout.
-    std::unique_ptr<Env> env = env_registry().make(args.env, options);
+    std::unique_ptr<Env> env = env_registry().make(env_name, options);
     const EnvSpec& spec = env->spec();
     const int d = spec.act_dim;
     std::vector<double> scale(d), offset(d), env_action(d);
@@ -123,9 +159,20 @@ void run_rollout(const RolloutArgs& args) {
         for (;;) {
             torch::Tensor xi;
             if (noise) xi = noise->sample(len == 0 ? episode_start : mid_episode).contiguous();
+            torch::Tensor run_action;
+            if (run) {  // the run's deterministic action (its normalisation, frozen, included)
+                const torch::Tensor o = torch::from_blob(obs.data(), {1, spec.obs_dim}).clone();
+                run_action =
+                    run->agent
+                        ->act(o, len == 0 ? episode_start : mid_episode, ActMode::kDeterministic)
+                        .to(torch::kFloat32)
+                        .contiguous();
+            }
             for (int j = 0; j < d; ++j) {
-                action[j] = policy.kind == FixedPolicy::kRandom ? uniform(rng)
-                                                                : static_cast<float>(policy.value);
+                action[j] = run ? run_action.data_ptr<float>()[j]
+                            : policy.kind == FixedPolicy::kRandom
+                                ? uniform(rng)
+                                : static_cast<float>(policy.value);
                 if (noise) action[j] += xi.data_ptr<float>()[j];
                 env_action[j] = offset[j] + scale[j] * static_cast<double>(action[j]);
             }
@@ -171,9 +218,12 @@ void add_rollout_command(CLI::App& app) {
         "run episodes of a fixed policy (with --noise: exploring around it); writes "
         "episode,seed,return,length and the actions' smoothness "
         "(action_msd,action_hf_power,action_mean_freq_hz) per episode");
-    cmd->add_option("--env", args->env, "environment name (see `acerac envs`)")->required();
+    cmd->add_option("--env", args->env,
+                    "environment name (see `acerac envs`); required but for a run's policy, "
+                    "which acts on the run's env");
     cmd->add_option("--policy", args->policy,
-                    "random (uniform in [-1,1]), zero, or const:V (V in normalised units)")
+                    "random (uniform in [-1,1]), zero, const:V (V in normalised units), or a run "
+                    "folder: its last checkpoint's deterministic actions")
         ->capture_default_str();
     cmd->add_option("--episodes", args->episodes, "number of episodes")->capture_default_str();
     cmd->add_option("--seed", args->seed, "episode k is seeded with seed + k")
@@ -188,6 +238,9 @@ void add_rollout_command(CLI::App& app) {
     visit_options(args->noise, noise_binder);
     cmd->callback([args, cmd] {
         check_recording_flags(cmd, args->recording, args->recording.wanted());
+        if (args->env.empty() && parse_policy(args->policy).kind != FixedPolicy::kRun) {
+            throw std::invalid_argument("--env is required (but for --policy RUN_DIR)");
+        }
         args->noisy = cmd->count("--noise") > 0;
         for (const char* flag : {"--noise-std", "--noise-alpha", "--noise-theta", "--noise-beta",
                                  "--noise-reset", "--noise-chunk"}) {

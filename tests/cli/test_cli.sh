@@ -160,6 +160,21 @@ sys.exit(0 if abs(mean - recorded) <= 1e-9 * max(1.0, abs(recorded)) else 1)
 PY
 ) && pass "evaluate of a --normalize-obs run uses its statistics: $msg" \
   || fail "evaluate of a normalised run differs from its last evaluation: $msg"
+# rollout --policy RUN_DIR: the run's deterministic actions on its own env, so with the same seeds
+# its episodes are evaluate's, return for return.
+"$bin" rollout --policy "$tmp/normrun" --episodes 2 --seed 1000000004 --out "$tmp/normroll.csv" \
+    2> /dev/null || fail "rollout --policy RUN_DIR exits non-zero"
+if [ "$(cut -d, -f3 "$tmp/normroll.csv")" = "$(cut -d, -f3 "$tmp/normev.csv")" ] \
+    && [ "$(grep -c . "$tmp/normroll.csv")" -eq 3 ]; then
+    pass "rollout --policy RUN_DIR: the returns of evaluate, episode for episode"
+else
+    fail "rollout --policy RUN_DIR vs evaluate: $(cat "$tmp/normroll.csv" "$tmp/normev.csv")"
+fi
+expect_error "rollout --policy RUN_DIR on another env" "trained on Pendulum" \
+    rollout --policy "$tmp/normrun" --env Hopper --episodes 1
+expect_error "rollout --policy RUN_DIR refuses gsde" "--noise cannot be gsde in rollout" \
+    rollout --policy "$tmp/normrun" --noise gsde --episodes 1
+expect_error "rollout without --env" "--env is required" rollout --policy zero --episodes 1
 # A run shorter than --checkpoint-every still ends with a checkpoint of its final state.
 "$bin" evaluate --run-dir "$tmp/run2" --episodes 1 > /dev/null 2> "$tmp/ev2.err" \
     && grep -q "checkpoint at step 600" "$tmp/ev2.err" \

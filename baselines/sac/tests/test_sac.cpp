@@ -4,7 +4,9 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <vector>
 
+#include "acerac/core/run/smoothness.h"
 #include "baselines/sac/sac.h"
 #include "tests/learning/cli_training.h"
 #include "tests/support/agent_harness.h"
@@ -404,6 +406,42 @@ TEST_CASE("SAC gSDE acting: theta^T z(s) kept for --sde-sample-freq steps, then 
         previous = matrices;
         agent->observe(env->step(a));
     }
+}
+
+TEST_CASE("SAC gSDE exploration is smoother than white noise of the same scale",
+          "[sac][gsde][smoothness]") {
+    // One Pendulum env, 200 steps (an episode), matrices kept 8 steps: the exploration
+    // eps_t = atanh(a_t) - mu(s_t) against white noise of eps's own sd. White noise puts about
+    // (f_N - cutoff) / f_N = half its power above the 5 Hz cutoff (Nyquist 10 Hz); gSDE's noise
+    // follows the state between draws, so far less.
+    SacOptions options = gsde_options(8);
+    options.uniform_warmup(false);
+    auto agent = acerac::make_agent<SacAgent>(acerac::testing::pendulum_context(1, 5), options);
+    auto env = acerac::testing::pendulum(1, 5);
+    std::vector<float> eps;
+    for (int t = 0; t < 200; ++t) {
+        const torch::Tensor obs = env->obs().clone();
+        const torch::Tensor a =
+            agent->act(obs, env->episode_start(), acerac::ActMode::kExplore).clone();
+        {
+            torch::NoGradGuard no_grad;
+            const torch::Tensor mean = agent->actor()->forward_sde(obs).output;
+            eps.push_back((torch::atanh(a.clamp(-1.0 + 1e-6, 1.0 - 1e-6)) - mean).item<float>());
+        }
+        agent->observe(env->step(a));
+    }
+    const torch::Tensor e = torch::tensor(eps);
+    REQUIRE(e.std().item<double>() > 1e-3);  // it explores at all
+    torch::Generator gen = at::detail::createCPUGenerator(9);
+    const torch::Tensor white = torch::randn({200}, gen) * e.std();
+    const std::vector<float> white_eps(white.data_ptr<float>(), white.data_ptr<float>() + 200);
+    const double dt = env->spec().control_dt;
+    const auto g = acerac::action_smoothness(eps, 1, dt, acerac::kDefaultSmoothnessCutoffHz);
+    const auto w = acerac::action_smoothness(white_eps, 1, dt, acerac::kDefaultSmoothnessCutoffHz);
+    INFO("gSDE hf power share " << g.hf_power_share << ", white " << w.hf_power_share);
+    CHECK(w.hf_power_share > 0.3);
+    CHECK(g.hf_power_share < 0.5 * w.hf_power_share);
+    CHECK(g.msd < 0.5 * w.msd);
 }
 
 TEST_CASE("SAC gSDE save/load round trip gives identical actions and updates",
