@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# rl-baselines3-zoo's PPO on the four Bullet envs at its budget (issue: smooth exploration as SB3
-# does it): `--config-set zoo` (gSDE, observation and reward normalisation, 16 envs, 2M steps;
-# docs/baselines.md#ppo-with-the-zoos-settings), seeds 0 and 1, evaluated every 10k steps over 5
-# deterministic episodes, against the SB3 table's PPO rows (experiments/published/README.md).
+# rl-baselines3-zoo's settings at their budget, against the SB3 table (experiments/published/
+# sb3_zoo.csv), seeds 0 and 1, evaluated every 10k steps over 5 deterministic episodes:
+#   ppo/       PPO `--config-set zoo` (gSDE, observation and reward normalisation, 16 envs, 2M
+#              steps; docs/baselines.md#ppo-with-the-zoos-settings) on the four Bullet envs;
+#   ppo_white/ the same with Gaussian exploration (the table's "Gaussian" row): --noise white and
+#              the free log-std started where the zoo's log_std_init puts it (-2, Ant -1);
+#   sac/       SAC `--config-set zoo` (gSDE) on Hopper at the Hopper check's 150k steps, beside
+#              `zoo-gaussian` (sac_white/).
 # Interrupt it any time and run it again: finished runs are skipped, unfinished ones resume.
 # Finished runs' config.ini and results.csv are then copied to experiments/results/zoo/.
 #   experiments/zoo.sh                  # local pool, one run per core, at low priority
@@ -32,10 +36,20 @@ collect() {
     done < <(find "$out" -name DONE 2> /dev/null | sort)
 }
 
+run=(--eval-every 10000 --checkpoint-every 100000)
 if [ $collect_only -eq 0 ]; then
     for seed in 0 1; do
         "${sweep[@]}" --algos ppo --envs Ant,HalfCheetah,Walker2D,Hopper --seeds "$seed" \
-            --out "$out/ppo" -- --config-set zoo --eval-every 10000 --checkpoint-every 100000
+            --out "$out/ppo" -- --config-set zoo "${run[@]}"
+        for env in Ant HalfCheetah Walker2D Hopper; do
+            log_std=$([ "$env" = Ant ] && echo -1 || echo -2)
+            "${sweep[@]}" --algos ppo --envs "$env" --seeds "$seed" --out "$out/ppo_white" \
+                -- --config-set zoo --noise white --init-log-std "$log_std" "${run[@]}"
+        done
+        "${sweep[@]}" --algos sac --envs Hopper --seeds "$seed" --out "$out/sac" \
+            -- --config-set zoo --steps 150000 "${run[@]}"
+        "${sweep[@]}" --algos sac --envs Hopper --seeds "$seed" --out "$out/sac_white" \
+            -- --config-set zoo-gaussian --steps 150000 "${run[@]}"
         collect
     done
 fi
