@@ -12,12 +12,15 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "acerac/core/agent/agent.h"
 #include "acerac/core/agent/seeding.h"
+#include "acerac/core/base/config_file.h"
 #include "acerac/core/base/memory_budget.h"
 #include "acerac/core/base/strings.h"
 #include "acerac/core/env/env_registry.h"
+#include "acerac/core/env/vec_env.h"
 #include "acerac/core/noise/noise.h"
 #include "acerac/core/run/run_files.h"
 #include "acerac/core/run/smoothness.h"
@@ -40,11 +43,12 @@ struct RolloutArgs {
     int64_t time_scale = 1;
     std::string out;
     RecordingArgs recording;
-    bool noisy = false;  // --noise given: explore around the fixed policy
+    bool noisy = false;        // --noise given: explore around the fixed policy
+    bool noise_flags = false;  // a --noise-* flag besides --noise
+    // gsde only with a run's policy trained with it (explore_with_run); for fixed policies:
     NoiseOptions noise = NoiseOptions().noise_std(0.3).gsde_refusal(
-        "cannot be gsde in rollout: its processes are added to the policy's actions, while gSDE "
-        "explores through a trained policy's features (acerac train --algo sac or ppo --noise "
-        "gsde)");
+        "cannot be gsde for a fixed policy: gSDE explores through a trained policy's features "
+        "(--policy RUN_DIR of a run trained with --noise gsde)");
 };
 
 // "random", "zero", "const:V" (V in the normalised action units [-1, 1]) or a run folder.
@@ -89,6 +93,79 @@ LoadedRun load_policy_run(const RolloutArgs& args) {
     return run;
 }
 
+// --policy RUN_DIR --noise gsde: the run's own gSDE exploration. Its exploring state (the acting
+// matrices and their redraw clock) lives in the agent, which explores only with the env count it
+// was built for: the run's envs step side by side and every step is observed (stored, never
+// learned from; normalisation statistics move as in training; nothing is saved). Rows are the
+// episodes in the order they end; seed is the ending env's reset seed (--seed + env index). The
+// summary line adds the exploration's rms, explored minus deterministic action, for a white
+// noise of the same scale (--noise white --noise-std RMS).
+void explore_with_run(const RolloutArgs& args, LoadedRun& run) {
+    const std::string trained = read_config_file(args.policy + "/config.ini").value("noise");
+    if (trained != "gsde") {
+        throw std::invalid_argument("--noise gsde: the run in '" + args.policy +
+                                    "' explored with " + (trained.empty() ? "white" : trained) +
+                                    " noise, so its policy has no trained gSDE (train it with "
+                                    "--noise gsde)");
+    }
+    if (args.noise_flags) {
+        throw std::invalid_argument(
+            "--noise gsde with a run's policy explores with the run's own gSDE: the --noise-* "
+            "flags do not apply");
+    }
+    if (args.recording.wanted()) {
+        throw std::invalid_argument(
+            "--record with --noise gsde: a run's gSDE exploration runs its envs side by side and "
+            "is not filmed (film its deterministic policy without --noise)");
+    }
+    const int n = static_cast<int>(run.options.num_envs());
+    auto env = make_vec_env(run.env, run.env_options, n, 1);
+    env->reset(static_cast<uint64_t>(args.seed));
+    const EnvSpec& spec = env->spec();
+    const int d = spec.act_dim;
+    std::vector<std::vector<float>> actions(n);
+    std::string csv = "episode,seed,return,length,action_msd,action_hf_power,action_mean_freq_hz\n";
+    double sum = 0, sum2 = 0, len_sum = 0, squares = 0, count = 0;
+    int64_t rows = 0;
+    while (rows < args.episodes) {
+        const torch::Tensor obs = env->obs().clone(), start = env->episode_start().clone();
+        const torch::Tensor a = run.agent->act(obs, start, ActMode::kExplore).clone().contiguous();
+        const torch::Tensor mean = run.agent->act(obs, start, ActMode::kDeterministic);
+        squares += (a - mean).pow(2).sum().item<double>();
+        count += static_cast<double>(n) * d;
+        const float* ap = a.data_ptr<float>();
+        for (int i = 0; i < n; ++i)
+            actions[i].insert(actions[i].end(), ap + i * d, ap + (i + 1) * d);
+        const StepBatch& batch = env->step(a);
+        run.agent->observe(batch);
+        for (int i = 0; i < n && rows < args.episodes; ++i) {
+            if (!batch.terminated[i].item<bool>() && !batch.truncated[i].item<bool>()) continue;
+            const SmoothnessStats smooth =
+                action_smoothness(actions[i], d, spec.control_dt, kDefaultSmoothnessCutoffHz);
+            const double ret = batch.episode_return[i].item<double>();
+            const int64_t len = batch.episode_length[i].item<int64_t>();
+            csv += std::to_string(rows) + "," + std::to_string(args.seed + i) + "," +
+                   format_double(ret) + "," + std::to_string(len) + "," +
+                   format_double(smooth.msd) + "," + format_double(smooth.hf_power_share) + "," +
+                   format_double(smooth.mean_freq_hz) + "\n";
+            sum += ret, sum2 += ret * ret, len_sum += static_cast<double>(len);
+            actions[i].clear();
+            ++rows;
+        }
+    }
+    if (args.out.empty())
+        std::fputs(csv.c_str(), stdout);
+    else
+        write_file_atomic(args.out, csv);
+    const double episodes = static_cast<double>(args.episodes), mean = sum / episodes;
+    std::fprintf(stderr,
+                 "%s %s + its gSDE: %lld episodes, return %.3f ± %.3f, length %.1f, exploration "
+                 "rms %.6g\n",
+                 spec.name.c_str(), args.policy.c_str(), static_cast<long long>(args.episodes),
+                 mean, std::sqrt(std::max(0.0, sum2 / episodes - mean * mean)), len_sum / episodes,
+                 std::sqrt(squares / count));
+}
+
 void run_rollout(const RolloutArgs& args) {
     if (args.episodes < 1) {
         throw std::invalid_argument("--episodes must be >= 1 (got " +
@@ -109,6 +186,7 @@ void run_rollout(const RolloutArgs& args) {
     std::optional<LoadedRun> run;
     if (policy.kind == FixedPolicy::kRun) {
         run = load_policy_run(args);
+        if (args.noisy && args.noise.gsde()) return explore_with_run(args, *run);
         options = run->env_options;
     }
     const std::string env_name = run ? run->env : args.env;
@@ -246,6 +324,7 @@ void add_rollout_command(CLI::App& app) {
                                  "--noise-reset", "--noise-chunk"}) {
             if (cmd->count(flag) && !args->noisy)
                 throw std::invalid_argument(std::string(flag) + " needs --noise");
+            args->noise_flags = args->noise_flags || cmd->count(flag) > 0;
         }
         // The same process as `train --time-scale K` would explore with (docs/training.md).
         if (checked_time_scale(args->time_scale) > 1) {

@@ -172,7 +172,7 @@ else
 fi
 expect_error "rollout --policy RUN_DIR on another env" "trained on Pendulum" \
     rollout --policy "$tmp/normrun" --env Hopper --episodes 1
-expect_error "rollout --policy RUN_DIR refuses gsde" "--noise cannot be gsde in rollout" \
+expect_error "rollout --policy RUN_DIR --noise gsde of a white-noise run" "explored with white noise" \
     rollout --policy "$tmp/normrun" --noise gsde --episodes 1
 expect_error "rollout without --env" "--env is required" rollout --policy zero --episodes 1
 # A run shorter than --checkpoint-every still ends with a checkpoint of its final state.

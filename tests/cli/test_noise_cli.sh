@@ -78,6 +78,26 @@ expect_error "unknown process" "--noise must be white, ar1, ou, pink, colored or
     train --algo sac --env Pendulum --noise brown --run-dir "$tmp/e1"
 expect_error "rollout of a fixed policy refuses gsde" "--noise cannot be gsde for a fixed policy" \
     rollout --env Pendulum --policy zero --noise gsde --episodes 1 --out "$tmp/g.csv"
+# rollout --policy RUN_DIR --noise gsde: a gSDE run's own exploration, smoother than white noise of
+# the same scale (the exploration rms the rollout reports) around the same deterministic policy.
+"$bin" train --algo sac --env Pendulum --noise gsde --sde-sample-freq 8 --steps 1200 \
+    --learning-starts 1000 --eval-every 1200 --eval-episodes 1 --hidden 32,32 --seed 0 \
+    --run-dir "$tmp/gsderun" > /dev/null 2>&1 || fail "train --noise gsde for the rollout"
+"$bin" rollout --policy "$tmp/gsderun" --noise gsde --episodes 3 --seed 3 --out "$tmp/gx.csv" \
+    2> "$tmp/gx.err" || fail "rollout --policy RUN --noise gsde: $(cat "$tmp/gx.err")"
+rms=$(grep -o "exploration rms [0-9.e+-]*" "$tmp/gx.err" | awk '{print $3}')
+"$bin" rollout --policy "$tmp/gsderun" --noise white --noise-std "${rms:-0.1}" --episodes 3 \
+    --seed 3 --out "$tmp/wx.csv" 2> /dev/null || fail "rollout --policy RUN --noise white"
+hf() { awk -F, 'NR > 1 {s += $6; n++} END {if (n) printf "%.4f", s / n}' "$1"; }
+g=$(hf "$tmp/gx.csv"); w=$(hf "$tmp/wx.csv")
+if [ "$(grep -c . "$tmp/gx.csv")" -eq 4 ] && [ -n "$rms" ] \
+    && awk -v g="$g" -v w="$w" 'BEGIN {exit !(g < 0.5 * w)}'; then
+    pass "rollout of a gSDE run: hf power $g against $w for white noise of its rms $rms"
+else
+    fail "rollout of a gSDE run: hf power $g vs white $w (rms '$rms'): $(cat "$tmp/gx.err")"
+fi
+expect_error "rollout --noise gsde with --noise-std" "do not apply" \
+    rollout --policy "$tmp/gsderun" --noise gsde --noise-std 0.2 --episodes 1
 expect_error "ou theta 0" "--noise-theta" train --algo sac --env Pendulum --noise ou --noise-theta 0 --run-dir "$tmp/e2"
 expect_error "pink with beta 2" "--noise-beta" train --algo ppo --env Pendulum --noise pink --noise-beta 2 --run-dir "$tmp/e3"
 expect_error "bad reset rule" "--noise-reset" train --algo acerac --env Pendulum --noise-reset sometimes --run-dir "$tmp/e4"
