@@ -18,27 +18,10 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 out=${ACERAC_SWEEP_DIR:-$root/sweeps/evidence}
 results=$root/experiments/results/evidence
 envs=Ant,HalfCheetah,Walker2D,Hopper  # longest first, so a pool of two ends with both cores busy
-sweep=(nice -n 19 "$root/scripts/sweep" -j 2 --threads-per-run 1)
-collect_only=0
-while [ $# -gt 0 ]; do
-    case "$1" in
-        --bin) sweep+=(--bin "$2"); shift 2 ;;
-        --collect) collect_only=1; shift ;;
-        *) echo "evidence.sh: unknown argument '$1'" >&2; exit 2 ;;
-    esac
-done
-
-# Copies every finished run's config.ini and results.csv (no checkpoints, no logs).
-collect() {
-    local done_file run rel
-    while IFS= read -r done_file; do
-        grep -q "committed run" "$done_file" && continue  # already in experiments/results
-        run=$(dirname "$done_file")
-        rel=${run#"$out"/}
-        mkdir -p "$results/$rel"
-        cp "$run/config.ini" "$run/results.csv" "$results/$rel/"
-    done < <(find "$out" -name DONE 2> /dev/null | sort)
-}
+# shellcheck source=experiments/sweep_common.sh
+source "$root/experiments/sweep_common.sh"
+parse_experiment_args evidence.sh "$@"
+collect() { collect_runs "$out" "$results"; }
 
 if [ $collect_only -eq 1 ]; then
     collect

@@ -16,25 +16,10 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${ACERAC_SWEEP_DIR:-$root/sweeps/zoo}
 results=$root/experiments/results/zoo
-sweep=(nice -n 19 "$root/scripts/sweep" -j 2 --threads-per-run 1)
-collect_only=0
-while [ $# -gt 0 ]; do
-    case "$1" in
-        --bin) sweep+=(--bin "$2"); shift 2 ;;
-        --collect) collect_only=1; shift ;;
-        *) echo "zoo.sh: unknown argument '$1'" >&2; exit 2 ;;
-    esac
-done
-
-collect() {
-    local done_file run rel
-    while IFS= read -r done_file; do
-        run=$(dirname "$done_file")
-        rel=${run#"$out"/}
-        mkdir -p "$results/$rel"
-        cp "$run/config.ini" "$run/results.csv" "$results/$rel/"
-    done < <(find "$out" -name DONE 2> /dev/null | sort)
-}
+# shellcheck source=experiments/sweep_common.sh
+source "$root/experiments/sweep_common.sh"
+parse_experiment_args zoo.sh "$@"
+collect() { collect_runs "$out" "$results"; }
 
 run=(--eval-every 10000 --checkpoint-every 100000)
 if [ $collect_only -eq 0 ]; then
