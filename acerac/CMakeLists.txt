@@ -56,6 +56,7 @@ acerac_add_core_library(agent TORCH
     SOURCES core/agent/agent.cpp core/agent/learning_agent.cpp core/agent/metrics.cpp
             core/agent/mlp.cpp core/agent/off_policy.cpp core/agent/on_policy.cpp
             core/agent/normalization.cpp core/agent/options.cpp core/agent/replay.cpp
+            core/agent/twin_q.cpp
     PUBLIC acerac::vec_env spdlog::spdlog PRIVATE Eigen3::Eigen)
 # Exploration noise processes (white, AR(1), OU, coloured) for any agent.
 acerac_add_core_library(noise TORCH
@@ -66,7 +67,7 @@ acerac_add_core_library(run TORCH
     SOURCES core/run/checkpoint.cpp core/run/compute_threads.cpp core/run/config_writer.cpp
             core/run/episode_tracker.cpp core/run/evaluation.cpp core/run/finite_checks.cpp
             core/run/progress_line.cpp core/run/run_files.cpp core/run/run_lock.cpp
-            core/run/run_setup.cpp core/run/run_writers.cpp core/run/smoothness.cpp
+            core/run/run_config.cpp core/run/run_setup.cpp core/run/run_writers.cpp core/run/smoothness.cpp
             core/run/time_scale.cpp core/run/trainer.cpp
     PUBLIC acerac::agent PRIVATE ${CMAKE_DL_LIBS})
 

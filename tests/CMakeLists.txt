@@ -32,7 +32,7 @@ add_subdirectory(core)
 add_subdirectory(bullet)
 
 # Config files of every algorithm through the CLI's own reader and flag binding.
-acerac_add_test(test_configs SOURCES cli/test_configs.cpp cli/test_run_setup.cpp
+acerac_add_test(test_configs SOURCES cli/test_configs.cpp cli/test_run_config.cpp cli/test_run_setup.cpp
     LIBS acerac_cli_commands acerac::components)
 # The run setup through the library against the real `acerac train --print-config`.
 add_dependencies(test_configs acerac)

@@ -34,13 +34,6 @@ constexpr double kGsdeMeanClip = 2.0;
 
 }  // namespace
 
-QNetworkImpl::QNetworkImpl(int obs_dim, int act_dim, const SacOptions& options)
-    : mlp_(register_module("mlp", Mlp(network(obs_dim + act_dim, 1, options)))) {}
-
-torch::Tensor QNetworkImpl::forward(const torch::Tensor& obs, const torch::Tensor& action) {
-    return q_value(mlp_, obs, action);
-}
-
 ActorImpl::ActorImpl(int obs_dim, int act_dim, const SacOptions& options)
     : mlp_(register_module(
           "mlp", Mlp(network(obs_dim, options.noise().gsde() ? act_dim : 2 * act_dim, options)))),
@@ -111,12 +104,7 @@ SacAgent::SacAgent(const AgentContext& context, const SacOptions& options)
       update_pool_(std::make_unique<ThreadPool>(
           options_.simultaneous() ? std::min(context.update_threads, 2) : 1)) {
     actor_ = Actor(obs_dim(), act_dim(), options_);
-    q1_ = QNetwork(obs_dim(), act_dim(), options_);
-    q2_ = QNetwork(obs_dim(), act_dim(), options_);
-    q1_target_ = QNetwork(obs_dim(), act_dim(), options_);
-    q2_target_ = QNetwork(obs_dim(), act_dim(), options_);
-    init_target(*q1_target_, *q1_);  // targets start equal to the online critics
-    init_target(*q2_target_, *q2_);
+    critics_ = std::make_unique<TwinQ>(obs_dim(), act_dim(), options_.network());
     log_alpha_ = torch::full({1}, std::log(options_.init_alpha())).set_requires_grad(true);
 
     actor_params_ = actor_->parameters();
@@ -128,9 +116,7 @@ SacAgent::SacAgent(const AgentContext& context, const SacOptions& options)
     }
     const auto adam = torch::optim::AdamOptions(options_.lr());
     actor_optimizer_ = std::make_unique<torch::optim::Adam>(actor_params_, adam);
-    std::vector<torch::Tensor> q_params = q1_->parameters();
-    for (auto& p : q2_->parameters()) q_params.push_back(p);
-    q_optimizer_ = std::make_unique<torch::optim::Adam>(q_params, adam);
+    q_optimizer_ = std::make_unique<torch::optim::Adam>(critics_->parameters(), adam);
     const double alpha_lr = options_.alpha_lr() > 0 ? options_.alpha_lr() : options_.lr();
     alpha_optimizer_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
                                                             torch::optim::AdamOptions(alpha_lr));
@@ -212,8 +198,8 @@ torch::Tensor SacAgent::critic_target(const Minibatch& batch, const SquashedSamp
     const torch::Tensor done = options_.bootstrap_at_termination()
                                    ? torch::zeros_like(batch.terminated)
                                    : batch.terminated;
-    return soft_q_target(batch.reward, done, q1_target_->forward(batch.next_obs, next.action),
-                         q2_target_->forward(batch.next_obs, next.action), next.log_prob, alpha,
+    const TwinValues next_q = critics_->target(batch.next_obs, next.action);
+    return soft_q_target(batch.reward, done, next_q.q1, next_q.q2, next.log_prob, alpha,
                          options_.gamma(), options_.reward_scale());
 }
 
@@ -221,15 +207,14 @@ torch::Tensor SacAgent::critic_target(const Minibatch& batch, const SquashedSamp
 SacAgent::CriticResult SacAgent::critic_half(const Minibatch& batch,
                                              const std::function<torch::Tensor()>& target,
                                              const std::function<void()>& before_step) {
-    torch::Tensor q1 = q1_->forward(batch.obs, batch.action);
-    torch::Tensor q2 = q2_->forward(batch.obs, batch.action);
+    const TwinValues q = critics_->online(batch.obs, batch.action);
     const torch::Tensor y = target();
-    torch::Tensor loss = 0.5 * (q1 - y).pow(2).mean() + 0.5 * (q2 - y).pow(2).mean();
+    torch::Tensor loss = 0.5 * (q.q1 - y).pow(2).mean() + 0.5 * (q.q2 - y).pow(2).mean();
     q_optimizer_->zero_grad();
     loss.backward();
     before_step();
     q_optimizer_->step();
-    return {loss, q1, gradient_norm(q_optimizer_->param_groups()[0].params())};
+    return {loss, q.q1, gradient_norm(q_optimizer_->param_groups()[0].params())};
 }
 
 // Actor (eq. 7) through the critics as they are now. The backward reaches only the actor's
@@ -238,8 +223,8 @@ SacAgent::CriticResult SacAgent::critic_half(const Minibatch& batch,
 SacAgent::ActorResult SacAgent::actor_half(const Minibatch& batch, double alpha,
                                            const std::function<void()>& after_backward) {
     SquashedSample pi = policy_sample(batch.obs, batch.pi_noise, batch.theta);
-    torch::Tensor loss = actor_loss(pi.log_prob, q1_->forward(batch.obs, pi.action),
-                                    q2_->forward(batch.obs, pi.action), alpha);
+    const TwinValues q = critics_->online(batch.obs, pi.action);
+    torch::Tensor loss = actor_loss(pi.log_prob, q.q1, q.q2, alpha);
     actor_optimizer_->zero_grad();
     loss.backward({}, c10::nullopt, false, actor_params_);
     after_backward();
@@ -307,8 +292,7 @@ Metrics SacAgent::gradient_step() {
 
     // Targets follow the online critics by Polyak averaging (this step counted from 1).
     if ((gradient_steps_done() + 1) % options_.target_update_interval() == 0) {
-        soft_update(*q1_target_, *q1_, options_.tau());
-        soft_update(*q2_target_, *q2_, options_.tau());
+        critics_->soft_update(options_.tau());
     }
 
     TensorMetrics m;
@@ -329,10 +313,7 @@ Metrics SacAgent::gradient_step() {
 
 void SacAgent::learner_state(StateArchive& state) {
     state.module("actor", *actor_);
-    state.module("q1", *q1_);
-    state.module("q2", *q2_);
-    state.module("q1_target", *q1_target_);
-    state.module("q2_target", *q2_target_);
+    critics_->state(state);
     state.optimizer("optimizer/actor", *actor_optimizer_);
     state.optimizer("optimizer/critic", *q_optimizer_);
     state.optimizer("optimizer/alpha", *alpha_optimizer_);

@@ -17,6 +17,7 @@
 
 #include "acerac/core/agent/mlp.h"
 #include "acerac/core/agent/off_policy.h"
+#include "acerac/core/agent/twin_q.h"
 #include "acerac/core/base/thread_pool.h"
 #include "acerac/core/noise/gsde.h"
 #include "acerac/core/noise/noise.h"
@@ -116,17 +117,6 @@ torch::Tensor actor_loss(const torch::Tensor& log_prob, const torch::Tensor& q1,
 torch::Tensor alpha_loss(const torch::Tensor& log_alpha, const torch::Tensor& log_prob,
                          double target_entropy);
 
-// Q(s, a) from one MLP over concat(s, a); output [B].
-class QNetworkImpl : public torch::nn::Module {
-  public:
-    QNetworkImpl(int obs_dim, int act_dim, const SacOptions& options);
-    torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& action);
-
-  private:
-    Mlp mlp_{nullptr};
-};
-TORCH_MODULE(QNetwork);
-
 // Gaussian policy head: MLP → (mean, log_std), log_std clamped to [-20, 2] (Haarnoja's code)
 // so the variance can neither vanish nor explode early in training. With --noise gsde the MLP
 // outputs the mean only, and its last hidden layer is gSDE's z(s) (docs/noise.md#gsde).
@@ -150,9 +140,9 @@ class SacAgent : public OffPolicyAgent {
 
     // For tests.
     Actor& actor() { return actor_; }
-    QNetwork& q1() { return q1_; }
-    QNetwork& q1_target() { return q1_target_; }
-    QNetwork& q2_target() { return q2_target_; }
+    QNetwork& q1() { return critics_->q1_network(); }
+    QNetwork& q1_target() { return critics_->q1_target_network(); }
+    QNetwork& q2_target() { return critics_->q2_target_network(); }
     double alpha() const;
     torch::Tensor& log_alpha() { return log_alpha_; }
     StateDependentNoise* gsde() { return sde_.get(); }  // null unless --noise gsde
@@ -204,7 +194,7 @@ class SacAgent : public OffPolicyAgent {
     double target_entropy_;
 
     Actor actor_{nullptr};
-    QNetwork q1_{nullptr}, q2_{nullptr}, q1_target_{nullptr}, q2_target_{nullptr};
+    std::unique_ptr<TwinQ> critics_;  // built after the actor (the global generator's order)
     torch::Tensor log_alpha_;
     std::unique_ptr<torch::optim::Adam> actor_optimizer_, q_optimizer_, alpha_optimizer_;
     std::unique_ptr<NoiseProcess> noise_;  // acting-time ε, from the exploration stream (not gSDE)

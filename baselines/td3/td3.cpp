@@ -15,8 +15,8 @@
 namespace acerac::td3 {
 
 // ---------------------------------------------------------------------------------------------
-// Networks: a deterministic actor tanh(MLP(s)) and two critics MLP(s, a), LibTorch's default
-// initialisation as SB3 and Fujimoto's code (PyTorch defaults).
+// Networks: a deterministic actor tanh(MLP(s)) and twin critics Q(s, a) (TwinQ), LibTorch's
+// default initialisation as SB3 and Fujimoto's code (PyTorch defaults).
 // ---------------------------------------------------------------------------------------------
 
 torch::Tensor policy(Mlp& actor, const torch::Tensor& obs) {
@@ -27,27 +27,19 @@ Td3Agent::Td3Agent(const AgentContext& context, const Td3Options& options)
     : OffPolicyAgent(context, option_checks::validated(options).off_policy(), options.gamma()),
       options_(options),
       noise_(make_noise(options_.noise(), context, exploration_rng())) {
-    const int64_t in_q = obs_dim() + act_dim();
-    auto net = [&](int64_t in, int64_t out) {
-        return Mlp(mlp_options(in, out, options_.network(), 0.0));
+    auto actor_net = [&] {
+        return Mlp(mlp_options(obs_dim(), act_dim(), options_.network(), 0.0));
     };
-    actor_ = net(obs_dim(), act_dim());
-    q1_ = net(in_q, 1);
-    q2_ = net(in_q, 1);
-    actor_target_ = net(obs_dim(), act_dim());
-    q1_target_ = net(in_q, 1);
-    q2_target_ = net(in_q, 1);
+    actor_ = actor_net();
+    critics_ = std::make_unique<TwinQ>(obs_dim(), act_dim(), options_.network());
     // Algorithm 1: the targets start as copies (theta' <- theta, phi' <- phi) and learn only by
     // Polyak averaging, so they need no gradients.
+    actor_target_ = actor_net();
     init_target(*actor_target_, *actor_);
-    init_target(*q1_target_, *q1_);
-    init_target(*q2_target_, *q2_);
 
     const auto adam = torch::optim::AdamOptions(options_.lr());
     actor_optimizer_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), adam);
-    std::vector<torch::Tensor> critic_params = q1_->parameters();
-    for (auto& p : q2_->parameters()) critic_params.push_back(p);
-    critic_optimizer_ = std::make_unique<torch::optim::Adam>(critic_params, adam);
+    critic_optimizer_ = std::make_unique<torch::optim::Adam>(critics_->parameters(), adam);
     last_actor_loss_ = torch::zeros({});
     last_actor_grad_ = torch::zeros({}, torch::kFloat64);
 }
@@ -55,8 +47,7 @@ Td3Agent::Td3Agent(const AgentContext& context, const Td3Options& options)
 // theta' <- tau * theta + (1 - tau) * theta' for the actor and both critics (Algorithm 1).
 void Td3Agent::polyak_update(double tau) {
     soft_update(*actor_target_, *actor_, tau);
-    soft_update(*q1_target_, *q1_, tau);
-    soft_update(*q2_target_, *q2_, tau);
+    critics_->soft_update(tau);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -102,8 +93,8 @@ torch::Tensor Td3Agent::critic_target(const torch::Tensor& reward, const torch::
     const torch::Tensor noise = target_policy_noise(
         target_mean.sizes(), options_.target_noise_std(), options_.target_noise_clip(), generator);
     const torch::Tensor next_action = (target_mean + noise).clamp(-1.0, 1.0);
-    return clipped_double_q_target(reward, terminated, q_value(q1_target_, next_obs, next_action),
-                                   q_value(q2_target_, next_obs, next_action), options_.gamma());
+    const TwinValues next_q = critics_->target(next_obs, next_action);
+    return clipped_double_q_target(reward, terminated, next_q.q1, next_q.q2, options_.gamma());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -119,9 +110,8 @@ Metrics Td3Agent::gradient_step() {
     // Critics (Algorithm 1): minimise sum_i mean (y - Q_i(s, a))^2 against the one target y.
     const torch::Tensor y =
         critic_target(batch.reward, batch.next_obs, batch.terminated, sampling_rng());
-    const torch::Tensor q1 = q_value(q1_, obs, action);
-    const torch::Tensor critic_loss =
-        (q1 - y).pow(2).mean() + (q_value(q2_, obs, action) - y).pow(2).mean();
+    const TwinValues q = critics_->online(obs, action);
+    const torch::Tensor critic_loss = (q.q1 - y).pow(2).mean() + (q.q2 - y).pow(2).mean();
     critic_optimizer_->zero_grad();
     critic_loss.backward();
     critic_optimizer_->step();
@@ -131,12 +121,12 @@ Metrics Td3Agent::gradient_step() {
     // step moves the actor along the deterministic policy gradient of Q1 (eq. (1)), then every
     // target by Polyak averaging.
     if ((gradient_steps_done() + 1) % options_.policy_delay() == 0) {
-        for (auto& p : q1_->parameters()) p.set_requires_grad(false);  // the actor's pass only
-        const torch::Tensor actor_loss = -q_value(q1_, obs, policy(actor_, obs)).mean();
+        critics_->set_q1_requires_grad(false);  // the actor's pass only
+        const torch::Tensor actor_loss = -critics_->q1(obs, policy(actor_, obs)).mean();
         actor_optimizer_->zero_grad();
         actor_loss.backward();
         actor_optimizer_->step();
-        for (auto& p : q1_->parameters()) p.set_requires_grad(true);
+        critics_->set_q1_requires_grad(true);
         last_actor_loss_ = actor_loss.detach();
         last_actor_grad_ = gradient_norm(actor_->parameters());
         polyak_update(options_.tau());
@@ -145,7 +135,7 @@ Metrics Td3Agent::gradient_step() {
     TensorMetrics m;
     m.add("loss/critic", critic_loss);
     m.add("loss/actor", last_actor_loss_);
-    m.add("train/q_mean", q1.mean());
+    m.add("train/q_mean", q.q1.mean());
     m.add("train/target_mean", y.mean());
     m.add("grad/actor_norm", last_actor_grad_);  // of the last delayed actor step
     m.add("grad/critic_norm", critic_grad);
@@ -159,10 +149,7 @@ Metrics Td3Agent::gradient_step() {
 void Td3Agent::learner_state(StateArchive& state) {
     state.module("actor", *actor_);
     state.module("actor_target", *actor_target_);
-    state.module("q1", *q1_);
-    state.module("q2", *q2_);
-    state.module("q1_target", *q1_target_);
-    state.module("q2_target", *q2_target_);
+    critics_->state(state, /*read_bare_mlp_keys=*/true);  // TD3 0.2 had bare MLPs
     state.optimizer("optimizer/actor", *actor_optimizer_);
     state.optimizer("optimizer/critic", *critic_optimizer_);
     state.tensor("last_actor_loss", last_actor_loss_);

@@ -18,6 +18,7 @@
 
 #include "acerac/core/agent/mlp.h"
 #include "acerac/core/agent/off_policy.h"
+#include "acerac/core/agent/twin_q.h"
 #include "acerac/core/noise/noise.h"
 
 namespace acerac::td3 {
@@ -83,9 +84,9 @@ class Td3Agent : public OffPolicyAgent {
     // The networks (for tests). The actor's output is pre-tanh; policy() squashes it.
     Mlp& actor() { return actor_; }
     Mlp& actor_target() { return actor_target_; }
-    Mlp& q1() { return q1_; }
-    Mlp& q1_target() { return q1_target_; }
-    Mlp& q2_target() { return q2_target_; }
+    QNetwork& q1() { return critics_->q1_network(); }
+    QNetwork& q1_target() { return critics_->q1_target_network(); }
+    QNetwork& q2_target() { return critics_->q2_target_network(); }
     // The critic target of eqs. (10) and (14) for a minibatch, smoothing noise from `generator`.
     torch::Tensor critic_target(const torch::Tensor& reward, const torch::Tensor& next_obs,
                                 const torch::Tensor& terminated, torch::Generator& generator);
@@ -99,7 +100,7 @@ class Td3Agent : public OffPolicyAgent {
 
     Td3Options options_;
     Mlp actor_{nullptr}, actor_target_{nullptr};
-    Mlp q1_{nullptr}, q2_{nullptr}, q1_target_{nullptr}, q2_target_{nullptr};
+    std::unique_ptr<TwinQ> critics_;  // built after the actor (the global generator's order)
     std::unique_ptr<torch::optim::Adam> actor_optimizer_, critic_optimizer_;
     torch::Tensor last_actor_loss_;        // reported on the steps between policy updates
     torch::Tensor last_actor_grad_;        // its gradient norm, likewise

@@ -327,10 +327,7 @@ void add_rollout_command(CLI::App& app) {
             args->noise_flags = args->noise_flags || cmd->count(flag) > 0;
         }
         // The same process as `train --time-scale K` would explore with (docs/training.md).
-        if (checked_time_scale(args->time_scale) > 1) {
-            TimeScaleRescaler rescale(args->time_scale, explicit_fields(*cmd));
-            visit_options(args->noise, rescale);
-        }
+        rescale_for_time_scale(args->noise, args->time_scale, explicit_fields(*cmd));
         run_rollout(*args);
     });
 }

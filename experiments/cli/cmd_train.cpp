@@ -37,7 +37,6 @@ struct TrainArgs {
     std::string resume;      // --resume DIR
     std::string config;      // --config, if given
     std::string config_set;  // --config-set: configs/<set>/<Env>.ini instead of configs/<Env>.ini
-    std::string default_config;  // the per-algo, per-env file, if it exists
     std::string algo;
     std::string env;
     std::string run_dir;
@@ -55,11 +54,11 @@ std::string timestamp() {
 }
 
 // The comment lines config.ini starts with.
-std::string config_header(const TrainArgs& args) {
+std::string config_header(const RunSetup& setup) {
     return "# acerac train: the resolved configuration of this run.\n"
            "# Repeat it with: acerac train --config config.ini --run-dir DIR\n"
            "# Per-env defaults read: " +
-           (args.default_config.empty() ? std::string("none") : args.default_config) + "\n";
+           (setup.defaults_path().empty() ? std::string("none") : setup.defaults_path()) + "\n";
 }
 
 }  // namespace
@@ -102,17 +101,6 @@ std::function<void(Agent&, int64_t, uint64_t)> filming(const RunSetup& setup,
     };
 }
 
-// "--algo is required", saying which file was read for it and when that file is empty.
-std::string missing(const TrainArgs& args, const std::string& key) {
-    if (args.config.empty()) return "train: --" + key + " is required";
-    std::error_code ec;
-    const bool empty = fs::file_size(args.config, ec) == 0 && !ec;
-    const std::string note = empty ? " (the file is empty)" : "";
-    if (!args.resume.empty()) return "--resume: " + args.config + " names no " + key + note;
-    return "train: --" + key + " is required: neither the command line nor " + args.config +
-           " gives it" + note;
-}
-
 // --resume DIR: its config.ini becomes the config and its lock is taken, before any work; false
 // when the run is complete already.
 bool open_resume(TrainArgs& args, std::unique_ptr<RunLock>& lock) {
@@ -130,43 +118,35 @@ bool open_resume(TrainArgs& args, std::unique_ptr<RunLock>& lock) {
         return false;
     }
     args.config = args.resume + "/config.ini";
+    const ConfigFile config = read_config_file(args.config);
+    for (const char* key : {"algo", "env"}) {
+        if (config.value(key).empty()) {
+            std::error_code ec;
+            const bool empty = fs::file_size(args.config, ec) == 0 && !ec;
+            throw std::invalid_argument("--resume: " + args.config + " names no " + key +
+                                        (empty ? " (the file is empty)" : ""));
+        }
+    }
     lock = std::make_unique<RunLock>(args.resume);
     check_resumable(args.resume);  // a bad checkpoint or CSV row: one line, before the run
     return true;
 }
 
-// The options from the command line, the --config file and the per-env defaults (in that
-// priority), resolved by the core's RunSetup. A bad value that came from a file names the file.
+// The options from the command line over the --config file over the per-env defaults, resolved
+// by the core's RunSetup; deprecated keys in the files get one warning line each.
 RunSetup resolve(TrainArgs& args, CLI::App* cmd) {
     RunSpec spec;
-    spec.explicit_fields = explicit_fields(*cmd);  // by field name, before config files fill in
-    std::map<std::string, std::string> sources;    // config key → the file that set it
-    const auto renames = renamed_options(args.options, args.factory.get());
-    if (!args.config.empty())
-        apply_config(cmd, read_config_file(args.config), renames, {}, &sources);
-    if (!args.default_config.empty())
-        apply_config(cmd, read_config_file(args.default_config), renames, {}, &sources);
-    if (args.algo.empty()) throw std::invalid_argument(missing(args, "algo"));
-    if (args.env.empty()) throw std::invalid_argument(missing(args, "env"));
-    // Names and K first, so that their errors keep their own words.
-    env_registry().get(args.env);
-    agent_registry().get(args.algo);
-    checked_time_scale(args.options.time_scale());
     spec.algo = args.algo;
     spec.env = args.env;
     spec.options = args.options;
     spec.algorithm = std::move(args.factory);
-    try {
-        return RunSetup(std::move(spec));
-    } catch (const std::invalid_argument& e) {
-        std::string message = e.what();
-        for (const auto& [key, file] : sources) {
-            if (message.find("--" + key + " ") != std::string::npos) {
-                throw std::invalid_argument(message + " (key '" + key + "' in " + file + ")");
-            }
-        }
-        throw;
-    }
+    spec.explicit_fields = explicit_fields(*cmd);
+    spec.config_file = args.config;
+    spec.config_set = args.config_set;
+    RunSetup setup(std::move(spec));
+    for (const std::string& warning : setup.warnings())
+        std::fprintf(stderr, "warning: %s\n", warning.c_str());
+    return setup;
 }
 
 // A new run folder (refused when it holds anything but a stale lock), locked, with config.ini.
@@ -193,7 +173,7 @@ std::string new_run_folder(const TrainArgs& args, RunSetup& setup, std::unique_p
     lock = std::make_unique<RunLock>(run_dir);
     // Another train may have started here between the check and the lock.
     if (used()) refuse_used();
-    write_file_atomic(run_dir + "/config.ini", setup.config_ini(config_header(args)));
+    write_file_atomic(run_dir + "/config.ini", setup.config_ini(config_header(setup)));
     return run_dir;
 }
 
@@ -216,8 +196,8 @@ void run_train(TrainArgs& args, CLI::App* cmd) {
     if (args.dry_run || args.print_config) {
         std::fprintf(stderr, "dry run: %s on %s is valid (per-env defaults: %s)\n",
                      setup.algo().c_str(), setup.env().c_str(),
-                     args.default_config.empty() ? "none" : args.default_config.c_str());
-        if (args.print_config) std::fputs(setup.config_ini(config_header(args)).c_str(), stdout);
+                     setup.defaults_path().empty() ? "none" : setup.defaults_path().c_str());
+        if (args.print_config) std::fputs(setup.config_ini(config_header(setup)).c_str(), stdout);
         return;
     }
     const std::string run_dir =
@@ -265,55 +245,7 @@ std::map<std::string, std::string> renamed_options(TrainOptions& options, AgentF
     return collector.renames;
 }
 
-namespace {
-
-// Where an algorithm's per-env defaults live: $ACERAC_CONFIG_DIR/<algo> replaces the algorithm's
-// own configs/ folder, which an installed program reads from <prefix>/share/acerac/configs/<algo>
-// (plugins: their source folder).
-std::string config_dir(const std::string& algo) {
-    const char* override_dir = std::getenv("ACERAC_CONFIG_DIR");
-    const std::string source_dir = agent_registry().get(algo).config_dir;
-    return override_dir ? std::string(override_dir) + "/" + algo
-                        : shipped_data_dir("configs/" + algo, source_dir);
-}
-
-// The config sets of an algorithm that have a file for this env, for the error message.
-std::vector<std::string> config_sets(const std::string& dir, const std::string& file) {
-    std::vector<std::string> sets;
-    std::error_code error;
-    for (const auto& entry : fs::directory_iterator(dir, error)) {
-        if (entry.is_directory() && fs::exists(entry.path() / file))
-            sets.push_back(entry.path().filename().string());
-    }
-    std::sort(sets.begin(), sets.end());
-    return sets;
-}
-
-}  // namespace
-
-std::string default_config_path(const std::string& algo, const std::string& env,
-                                const std::string& config_set) {
-    if (algo.empty() || env.empty() || !env_registry().contains(env)) return "";
-    if (!agent_registry().contains(algo)) return "";
-    const std::string file = env_registry().get(env).name + ".ini";
-    const std::string dir = config_dir(algo);
-    if (config_set.empty()) {
-        const std::string path = dir + "/" + file;
-        return fs::exists(path) ? path : "";
-    }
-    // A named set must exist for this env: falling back to the defaults would run other settings
-    // than the ones asked for.
-    const std::string path = dir + "/" + config_set + "/" + file;
-    if (fs::exists(path)) return path;
-    const auto sets = config_sets(dir, file);
-    throw std::invalid_argument("--config-set '" + config_set + "': " + algo + " has no " +
-                                config_set + "/" + file + " (sets for " +
-                                env_registry().get(env).name + ": " +
-                                (sets.empty() ? "none" : join(sets, ", ")) + ")");
-}
-
-void add_train_command(CLI::App& app, const std::string& algo_from_argv,
-                       const std::string& env_from_argv, const std::string& config_set_from_argv) {
+void add_train_command(CLI::App& app, const std::string& algo_from_argv) {
     auto args = std::make_shared<TrainArgs>();
     auto* cmd = app.add_subcommand(
         "train",
@@ -327,7 +259,8 @@ void add_train_command(CLI::App& app, const std::string& algo_from_argv,
                     "continue the run in this folder from its last checkpoint (same config)")
         ->configurable(false);
     cmd->add_option("--run-dir", args->run_dir,
-                    "output folder (default: runs/<env>_<algo>_seed<S>_<time>)");
+                    "output folder (default: runs/<env>_<algo>_seed<S>_<time>)")
+        ->configurable(false);
     // Per-env defaults are data in the algorithm's folder, configs/<Env>.ini; a --config file
     // overrides them and command-line flags override both (see run_train).
     cmd->add_option("--config", args->config,
@@ -345,7 +278,6 @@ void add_train_command(CLI::App& app, const std::string& algo_from_argv,
                   "as --dry-run, then print the run's resolved config.ini (per-env defaults, "
                   "--config, flags and --time-scale applied) on stdout")
         ->configurable(false);
-    args->default_config = default_config_path(algo_from_argv, env_from_argv, config_set_from_argv);
     CliBinder train_binder(cmd, "Training loop");
     visit_options(args->options, train_binder);
     if (!algo_from_argv.empty() && agent_registry().contains(algo_from_argv)) {

@@ -12,7 +12,7 @@
 #include "acerac/core/base/config_file.h"
 #include "acerac/core/base/run_failure.h"
 #include "acerac/core/base/strings.h"
-#include "acerac/core/env/env_registry.h"
+#include "acerac/core/env/env_registry.h"  // UnknownName
 #include "acerac/core/run/trainer.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
@@ -22,9 +22,9 @@ namespace acerac::cli {
 
 namespace {
 
-// train's flags depend on the algorithm, so --algo and --env are looked up before parsing, on
-// the command line or else in the --config file (or the --resume folder's config.ini).
-std::pair<std::string, std::string> algo_and_env(int argc, char** argv) {
+// train's flags depend on the algorithm, so --algo is looked up before parsing, on the command
+// line or else in the --config file (or the --resume folder's config.ini).
+std::string algo_named(int argc, char** argv) {
     std::string config = scan_flag(argc, argv, "--config");
     const std::string resume = scan_flag(argc, argv, "--resume");
     if (config.empty() && !resume.empty()) {
@@ -40,15 +40,14 @@ std::pair<std::string, std::string> algo_and_env(int argc, char** argv) {
         const std::string flag = scan_flag(argc, argv, "--" + name);
         return flag.empty() ? file.value(name) : flag;
     };
-    // Names as registered ("SAC" is sac), so that the algorithm's options and per-env defaults
-    // are found; an unknown name is reported later, with its choices.
-    std::string algo = value("algo"), env = value("env");
+    // The name as registered ("SAC" is sac), so that the algorithm's options are found; an
+    // unknown name is reported later, with its choices.
+    std::string algo = value("algo");
     try {
         if (!algo.empty()) algo = agent_registry().get(algo).name;
-        if (!env.empty()) env = env_registry().get(env).name;
     } catch (const UnknownName&) {
     }
-    return {algo, env};
+    return algo;
 }
 
 // The long names ("window-length") of a subcommand's options.
@@ -63,7 +62,7 @@ std::set<std::string> long_names(const CLI::App& command) {
 // for the first flag the subcommand does not know: whose option it is, or the flag it is close
 // to; "" when there is nothing to add.
 std::string explain_unknown_flag(const CLI::App& app, int argc, char** argv,
-                                 const std::string& algo, const std::string& env) {
+                                 const std::string& algo) {
     const CLI::App* command = nullptr;
     std::string command_name;
     for (int i = 1; i < argc && !command; ++i) {
@@ -82,7 +81,7 @@ std::string explain_unknown_flag(const CLI::App& app, int argc, char** argv,
             for (const std::string& other : agent_registry().names()) {
                 if (other == algo) continue;
                 CLI::App probe;
-                add_train_command(probe, other, env, "");
+                add_train_command(probe, other);
                 if (long_names(*probe.get_subcommand("train")).count(name)) owners.push_back(other);
             }
             if (!owners.empty()) {
@@ -120,9 +119,9 @@ int run_command_line(int argc, char** argv) {
         add_replay_command(app);
         add_evaluate_command(app);
         add_tool_commands(app);
-        const auto [algo, env] = algo_and_env(argc, argv);
-        add_train_command(app, algo, env, scan_flag(argc, argv, "--config-set"));
-        require_plain_integers(app);
+        const std::string algo = algo_named(argc, argv);
+        add_train_command(app, algo);
+        require_value_rules(app);
         // Deprecated option names on the command line become the current ones.
         std::unique_ptr<AgentFactory> factory;
         if (agent_registry().contains(algo)) factory = agent_registry().get(algo).make_factory();
@@ -134,7 +133,7 @@ int run_command_line(int argc, char** argv) {
         try {
             app.parse(args);
         } catch (const CLI::ExtrasError& e) {
-            const std::string better = explain_unknown_flag(app, argc, argv, algo, env);
+            const std::string better = explain_unknown_flag(app, argc, argv, algo);
             if (better.empty()) throw;
             throw std::invalid_argument(better);
         }

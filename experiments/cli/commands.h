@@ -27,19 +27,14 @@ void add_evaluate_command(CLI::App& app);
 void add_tool_commands(CLI::App& app);
 bool is_tool_command(const std::string& command);
 int run_tool_command(const std::string& command, const std::vector<std::string>& args);
-// The algorithm named by --algo in argv is looked up before parsing so that its options become
-// flags of `train`; so is --config-set, which picks the per-env defaults file.
-void add_train_command(CLI::App& app, const std::string& algo_from_argv,
-                       const std::string& env_from_argv, const std::string& config_set_from_argv);
+// The algorithm named by --algo in argv (or the --config file) is looked up before parsing so
+// that its options become flags of `train`.
+void add_train_command(CLI::App& app, const std::string& algo_from_argv);
 // Binds the training-loop options and an algorithm's options as --kebab-case flags of app.
 void bind_options(CLI::App* app, TrainOptions& options, AgentFactory& factory);
 // Old option names → current names of the training loop's and (when given) an algorithm's
 // options (snake_case).
 std::map<std::string, std::string> renamed_options(TrainOptions& options, AgentFactory* factory);
-// The algorithm's per-env default config file (configs/<Env>.ini, or configs/<set>/<Env>.ini for
-// a named config set), or "" when it has none; an unknown set throws std::invalid_argument.
-std::string default_config_path(const std::string& algo, const std::string& env,
-                                const std::string& config_set = "");
 
 // The whole command line (argv[0] is the program): parses it, runs the subcommand and returns
 // the exit code, after one "error: ..." line on stderr for bad input (2) or a failed run (1).

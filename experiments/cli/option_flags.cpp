@@ -1,9 +1,6 @@
 #include "experiments/cli/option_flags.h"
 
-#include <cerrno>
 #include <cstdio>
-#include <cstdlib>
-#include <limits>
 #include <stdexcept>
 
 #include "acerac/core/base/strings.h"
@@ -51,63 +48,42 @@ std::string current_key(const std::string& key, const std::map<std::string, std:
     return kebab(it == renames.end() ? snake(key) : it->second);
 }
 
-void apply_config(CLI::App* cmd, const ConfigFile& file,
-                  const std::map<std::string, std::string>& renames,
-                  const std::set<std::string>& ignored,
-                  std::map<std::string, std::string>* sources) {
-    for (const ConfigEntry& entry : file.entries) {
-        const std::string where = file.path + ":" + std::to_string(entry.line);
-        const std::string key = current_key(entry.key, renames);
-        if (ignored.count(key)) continue;
-        if (key != kebab(snake(entry.key))) {
-            std::fprintf(stderr, "warning: %s: key '%s' is deprecated, use '%s'\n", where.c_str(),
-                         entry.key.c_str(), key.c_str());
-        }
-        CLI::Option* opt = cmd->get_option_no_throw("--" + key);
-        if (opt == nullptr || !opt->get_configurable()) {
-            throw std::invalid_argument(where + ": unknown key '" + entry.key + "'");
-        }
-        if (opt->count() > 0) continue;  // given on the command line: the flag wins
-        try {
-            opt->add_result(entry.values);
-            opt->run_callback();
-            if (sources) (*sources)[key] = file.path;
-        } catch (const CLI::Error& e) {
-            throw std::invalid_argument(where + ": key '" + entry.key + "': bad value '" +
-                                        join(entry.values, " ") + "' (" + e.what() + ")");
-        }
-    }
-}
-
 namespace {
 
-// "" when text is a decimal integer in int64's range, else why not.
-std::string integer_problem(const std::string& text) {
-    size_t digits_from = (!text.empty() && (text[0] == '-' || text[0] == '+')) ? 1 : 0;
-    if (digits_from == text.size()) return "'" + text + "' is not an integer";
-    for (size_t i = digits_from; i < text.size(); ++i) {
-        if (text[i] < '0' || text[i] > '9') return "'" + text + "' is not an integer";
-    }
-    errno = 0;
-    (void)std::strtoll(text.c_str(), nullptr, 10);
-    if (errno == ERANGE) {
-        return "'" + text + "' is out of range (" +
-               (text[0] == '-' ? "at least " + std::to_string(std::numeric_limits<int64_t>::min())
-                               : "at most " + std::to_string(std::numeric_limits<int64_t>::max())) +
-               ")";
-    }
-    return "";
+// A CLI11 check from one of the core's value rules.
+CLI::Validator value_rule(std::string (*problem)(const std::string&), const char* name) {
+    return CLI::Validator([problem](std::string& text) { return problem(text); }, "", name);
+}
+
+// Integers are also rewritten in canonical form: CLI11 converts in base 0, which would read the
+// plain decimal "010" as octal 8.
+CLI::Validator canonical_integer() {
+    return CLI::Validator(
+        [](std::string& text) {
+            const std::string problem = integer_problem(text);
+            if (problem.empty()) text = std::to_string(integer_value(text));
+            return problem;
+        },
+        "", "integer");
 }
 
 }  // namespace
 
-void require_plain_integers(CLI::App& app) {
-    static const CLI::Validator plain_integer(integer_problem, "", "plain integer");
+void require_value_rules(CLI::App& app) {
+    static const CLI::Validator integer = canonical_integer();
+    static const CLI::Validator number = value_rule(number_problem, "number");
+    static const CLI::Validator boolean = value_rule(boolean_problem, "boolean");
     for (CLI::Option* opt : app.get_options()) {
+        if (opt->get_type_size_max() == 0) continue;  // a flag without a value (--dry-run)
         const std::string type = opt->get_type_name();
-        if (type == "INT" || type.rfind("INT:", 0) == 0) opt->check(plain_integer);
+        auto is = [&](const std::string& name) {
+            return type == name || type.rfind(name + ":", 0) == 0;
+        };
+        if (is("INT")) opt->transform(integer);
+        if (is("FLOAT")) opt->check(number);
+        if (is("BOOLEAN")) opt->check(boolean);
     }
-    for (CLI::App* sub : app.get_subcommands({})) require_plain_integers(*sub);
+    for (CLI::App* sub : app.get_subcommands({})) require_value_rules(*sub);
 }
 
 std::vector<std::string> rename_flags(const std::vector<std::string>& args,

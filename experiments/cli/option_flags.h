@@ -1,5 +1,5 @@
-// Options structs ↔ the command line and config files: flags, config keys (old names accepted
-// with a deprecation warning), the resolved config.ini a run folder records.
+// Options structs ↔ the command line: flags (old names accepted with a deprecation warning), read
+// by the rules config files are read by in the core (acerac/core/run/run_config.h).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -8,7 +8,7 @@
 #include <string>
 
 #include "acerac/core/agent/options.h"
-#include "acerac/core/base/config_file.h"
+#include "acerac/core/run/run_config.h"
 
 namespace acerac::cli {
 
@@ -39,39 +39,15 @@ class CliBinder : public OptionVisitor {
 // --time-scale rescale keeps (TimeScaleRescaler), in train and rollout alike.
 std::set<std::string> explicit_fields(const CLI::App& cmd);
 
-// Old option names (snake_case) → their current names, from the fields' declarations.
-class RenameCollector : public OptionVisitor {
-  public:
-    std::map<std::string, std::string> renames;
-    void field(const FieldInfo& f, double&) override { add(f); }
-    void field(const FieldInfo& f, int64_t&) override { add(f); }
-    void field(const FieldInfo& f, bool&) override { add(f); }
-    void field(const FieldInfo& f, std::string&) override { add(f); }
-    void field(const FieldInfo& f, std::vector<int64_t>&) override { add(f); }
-
-  private:
-    void add(const FieldInfo& f) {
-        for (const auto& old : f.old_names) renames[old] = f.name;
-    }
-};
-
 // "memory_size" or "memory-size" → "buffer-size" when renamed, else the key in kebab-case.
 std::string current_key(const std::string& key, const std::map<std::string, std::string>& renames);
 
-// Sets every option of cmd that the command line left unset from the config file. Throws
-// std::invalid_argument naming the file, line and key for unknown keys and bad values. Old keys
-// print one deprecation line on stderr. `ignored`: keys read elsewhere (e.g. algo, env). When
-// sources is given, records which file set each key.
-void apply_config(CLI::App* cmd, const ConfigFile& file,
-                  const std::map<std::string, std::string>& renames,
-                  const std::set<std::string>& ignored = {},
-                  std::map<std::string, std::string>* sources = nullptr);
-
-// Every integer option of app and its subcommands (CLI11's INT type) accepts plain decimal
-// integers within int64 only, on the command line and in config files alike: CLI11 2.1 reads
-// them with strtoll in base 0, so an out-of-range value silently became 9223372036854775807 and
-// "010" was octal. A value of a narrower type is range-checked by CLI11's own conversion.
-void require_plain_integers(CLI::App& app);
+// Every option of app and its subcommands reads its value by the rule a config file's value is
+// read by (acerac/core/run/run_config.h): integers (CLI11's INT) plain decimal within int64,
+// numbers (FLOAT) whole, booleans (BOOLEAN) from the same words. CLI11 2.1 alone read integers
+// with strtoll in base 0, so an out-of-range value silently became 9223372036854775807 and "010"
+// was octal, and took "12abc" for true.
+void require_value_rules(CLI::App& app);
 
 // argv with deprecated flag names replaced by their current ones (one warning line each).
 std::vector<std::string> rename_flags(const std::vector<std::string>& args,

@@ -3,11 +3,8 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "acerac/core/base/config_file.h"
 #include "acerac/core/run/checkpoint.h"
 #include "acerac/core/run/run_setup.h"
-#include "experiments/cli/commands.h"
-#include "experiments/cli/option_flags.h"
 
 namespace fs = std::filesystem;
 
@@ -24,20 +21,21 @@ LoadedRun load_run(const std::string& run_dir) {
                                     " (the run wrote none: --checkpoint-every 0, or it was "
                                     "stopped before its first checkpoint)");
     }
-    // The run's options, read through the same parser as `train --config`.
+    // The run's options through the core's run setup, as `train --config config.ini` reads them
+    // (without per-env defaults: config.ini holds every option).
     LoadedRun run;
-    CLI::App holder;
-    const ConfigFile file = read_config_file(config);
-    run.algo = file.value("algo");
-    run.env = env_registry().get(file.value("env")).name;
-    run.factory = agent_registry().get(run.algo).make_factory();
-    bind_options(&holder, run.options, *run.factory);
-    apply_config(&holder, file, renamed_options(run.options, run.factory.get()), {"algo", "env"});
-    run.env_options = run_env_options(run.options);
-    const EnvSpec spec = env_registry().make(run.env, run.env_options)->spec();
-    AgentContext context{spec, static_cast<int>(run.options.num_envs()),
+    RunSpec spec;
+    spec.config_file = config;
+    spec.per_env_defaults = false;
+    RunSetup setup(std::move(spec));
+    run.algo = setup.algo();
+    run.env = setup.env();
+    run.options = setup.options();
+    run.env_options = setup.env_options();
+    const EnvSpec env_spec = env_registry().make(run.env, run.env_options)->spec();
+    AgentContext context{env_spec, static_cast<int>(run.options.num_envs()),
                          static_cast<uint64_t>(run.options.seed()), 1};
-    run.agent = run.factory->make(context);
+    run.agent = setup.algorithm().make(context);
     CheckpointParts parts;
     parts.agent = run.agent.get();
     parts.global_rng = false;

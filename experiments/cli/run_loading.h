@@ -14,11 +14,10 @@ namespace acerac::cli {
 
 struct LoadedRun {
     std::string algo, env;
-    TrainOptions options;                   // the run's, as its config.ini has them
-    EnvOptions env_options;                 // the env as the run made it (time scale included)
-    std::unique_ptr<AgentFactory> factory;  // holds the algorithm's options
-    std::unique_ptr<Agent> agent;           // the checkpoint's state
-    int64_t step = 0;                       // the checkpoint's env step
+    TrainOptions options;          // the run's, as its config.ini has them
+    EnvOptions env_options;        // the env as the run made it (time scale included)
+    std::unique_ptr<Agent> agent;  // the checkpoint's state
+    int64_t step = 0;              // the checkpoint's env step
 };
 
 // Throws std::invalid_argument naming run_dir when it is not a run folder or has no checkpoint.

@@ -6,6 +6,7 @@
 #include "acerac/core/agent/agent.h"
 #include "acerac/core/base/config_file.h"
 #include "acerac/core/env/env_registry.h"
+#include "acerac/core/run/run_config.h"
 #include "acerac/core/run/trainer.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
@@ -24,17 +25,15 @@ TEST_CASE("every algorithm's config files are valid", "[configs]") {
             INFO(path);
             ++files;
             CHECK(acerac::env_registry().contains(entry.path().stem().string()));
-            CLI::App app;
             acerac::TrainOptions options;
             auto factory = acerac::agent_registry().get(algo).make_factory();
-            acerac::cli::bind_options(&app, options, *factory);
             const acerac::ConfigFile file = acerac::read_config_file(path);
             const auto renames = acerac::cli::renamed_options(options, factory.get());
             for (const auto& e : file.entries) {
                 INFO(e.key);
                 CHECK(acerac::cli::current_key(e.key, renames) == e.key);  // no deprecated key
             }
-            CHECK_NOTHROW(acerac::cli::apply_config(&app, file, renames));
+            CHECK_NOTHROW(acerac::apply_config_files({file}, options, *factory));
             CHECK_NOTHROW(options.validate());
             CHECK_NOTHROW(factory->validate());
         }

@@ -31,10 +31,12 @@ std::map<std::string, std::string> config_values(const std::string& text) {
 }
 
 std::string library_config(const std::string& algo, int64_t time_scale,
-                           const std::map<std::string, int64_t>& explicit_counts = {}) {
+                           const std::map<std::string, int64_t>& explicit_counts = {},
+                           bool per_env_defaults = false) {
     acerac::RunSpec spec;
     spec.algo = algo;
     spec.env = "Hopper";  // a Bullet env: Pendulum has no time scale
+    spec.per_env_defaults = per_env_defaults;
     spec.options.time_scale(time_scale);
     for (const auto& [field, value] : explicit_counts) {
         REQUIRE(field == "eval_every");  // the one this test sets by hand
@@ -46,14 +48,15 @@ std::string library_config(const std::string& algo, int64_t time_scale,
 }
 
 // `acerac train ... --print-config` without per-env defaults (an empty $ACERAC_CONFIG_DIR), as a
-// library user who reads no config file gets.
-std::string cli_config(const std::string& algo, const std::string& flags) {
+// library user who reads no config file gets; with per_env_defaults, the algorithm's own.
+std::string cli_config(const std::string& algo, const std::string& flags,
+                       bool per_env_defaults = false) {
     const fs::path empty =
         fs::temp_directory_path() / ("acerac_no_configs_" + std::to_string(::getpid()));
     fs::create_directories(empty);
-    const std::string command = "ACERAC_CONFIG_DIR=" + empty.string() + " " ACERAC_CLI +
-                                std::string(" train --algo ") + algo + " --env Hopper " + flags +
-                                " --print-config 2>/dev/null";
+    const std::string command = (per_env_defaults ? "" : "ACERAC_CONFIG_DIR=" + empty.string()) +
+                                " " ACERAC_CLI + std::string(" train --algo ") + algo +
+                                " --env Hopper " + flags + " --print-config 2>/dev/null";
     std::string out;
     FILE* pipe = ::popen(command.c_str(), "r");
     REQUIRE(pipe != nullptr);
@@ -83,6 +86,70 @@ TEST_CASE("a run set up through the library at --time-scale 3 resolves as acerac
             CHECK(std::stoll(at_3.at("window-length")) == 3 * std::stoll(at_1.at("window-length")));
         }
     }
+}
+
+TEST_CASE("the library reads the per-env defaults and config sets as acerac train does",
+          "[run_setup]") {
+    // SAC's Hopper.ini and PPO's rllib set change options away from the defaults.
+    auto library = [](const std::string& algo, const std::string& set) {
+        acerac::RunSpec spec;
+        spec.algo = algo;
+        spec.env = "Hopper";
+        spec.config_set = set;
+        spec.options.time_scale(3);
+        acerac::RunSetup setup(std::move(spec));
+        CHECK(!setup.defaults_path().empty());
+        return config_values(setup.config_ini(""));
+    };
+    const auto sac = library("sac", "");
+    CHECK(sac == config_values(cli_config("sac", "--time-scale 3", true)));
+    CHECK(sac != config_values(library_config("sac", 3)));  // the file did change something
+    const auto ppo = library("ppo", "rllib");
+    CHECK(ppo == config_values(cli_config("ppo", "--time-scale 3 --config-set rllib", true)));
+    CHECK(ppo != config_values(library_config("ppo", 3)));
+}
+
+TEST_CASE("a --config file through the library: under explicit options, errors name the file",
+          "[run_setup]") {
+    const fs::path dir =
+        fs::temp_directory_path() / ("acerac_run_setup_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string path = (dir / "my.ini").string();
+    {
+        std::FILE* f = std::fopen(path.c_str(), "w");
+        REQUIRE(f != nullptr);
+        std::fputs("algo = sac\nenv = Pendulum\nsteps = 3000\nseed = 5\ngamma = 0.9\n", f);
+        std::fclose(f);
+    }
+    acerac::RunSpec spec;
+    spec.config_file = path;  // names the algorithm and env itself
+    spec.options.seed(8);
+    spec.explicit_fields.insert("seed");
+    acerac::RunSetup setup(std::move(spec));
+    CHECK(setup.algo() == "sac");
+    CHECK(setup.env() == "Pendulum");
+    CHECK(setup.options().steps() == 3000);
+    CHECK(setup.options().seed() == 8);  // explicit wins over the file
+    CHECK(config_values(setup.config_ini("")).at("gamma") == "0.9");
+
+    acerac::RunSpec bad;
+    bad.config_file = path;
+    bad.options.steps(-1);  // not explicit: the file's 3000 replaces it
+    CHECK_NOTHROW(acerac::RunSetup(std::move(bad)));
+    std::FILE* f = std::fopen(path.c_str(), "a");
+    std::fputs("tau = 7\n", f);  // SAC's Polyak rate must be in [0, 1]
+    std::fclose(f);
+    acerac::RunSpec worse;
+    worse.config_file = path;
+    CHECK_THROWS_WITH(acerac::RunSetup(std::move(worse)),
+                      Catch::Contains("--tau") && Catch::Contains("(key 'tau' in " + path + ")"));
+    acerac::RunSpec nameless;
+    nameless.config_file = (dir / "none.ini").string();
+    std::fclose(std::fopen(nameless.config_file.c_str(), "w"));
+    CHECK_THROWS_WITH(
+        acerac::RunSetup(std::move(nameless)),
+        Catch::Contains("--algo is required") && Catch::Contains("(the file is empty)"));
+    fs::remove_all(dir);
 }
 
 TEST_CASE("options set explicitly keep their values at --time-scale 3, in the library and the CLI",

@@ -22,6 +22,7 @@
 #include "acerac/core/base/config_file.h"
 #include "acerac/core/env/vec_env.h"
 #include "acerac/core/run/checkpoint.h"
+#include "acerac/core/run/run_config.h"
 #include "acerac/core/run/trainer.h"
 #include "experiments/cli/commands.h"
 #include "experiments/cli/option_flags.h"
@@ -62,16 +63,13 @@ struct SmallRun {
 
     SmallRun(const std::string& algo_name, const std::string& env_name_, int steps)
         : algo(algo_name), env_name(env_name_) {
-        CLI::App app;
         acerac::TrainOptions options;
         auto factory = acerac::agent_registry().get(algo).make_factory();
-        acerac::cli::bind_options(&app, options, *factory);
         // Small networks: small files, so the fuzz cases try many inputs.
         const std::string config =
             std::string("hidden = 16,16\n") +
             (algo == "ppo" ? "horizon = 64\n" : "buffer-size = 500\nlearning-starts = 20\n");
-        acerac::cli::apply_config(&app, acerac::parse_config(config, "small.ini"),
-                                  acerac::cli::renamed_options(options, factory.get()));
+        acerac::apply_config_files({acerac::parse_config(config, "small.ini")}, options, *factory);
         env = acerac::make_vec_env(env_name, {}, 1, 1);
         agent = factory->make(acerac::AgentContext{env->spec(), 1, 7, 1});
         env->reset(7);

@@ -23,6 +23,7 @@
 
 #include "acerac/core/base/config_file.h"
 #include "acerac/core/base/csv_reader.h"
+#include "acerac/core/run/run_config.h"
 #include "envs/bullet/mjcf_loader.h"
 #include "robust_test_util.h"
 
@@ -213,12 +214,10 @@ TEST_CASE("fuzz: config reader and option binding", "[robust][fuzz]") {
     Tally tally;
     auto check = [](const std::string& text) {
         const acerac::ConfigFile file = acerac::parse_config(text, "fuzz.ini");
-        // The keys an algorithm's configs hold, through the same binding as `acerac train`.
-        CLI::App app;
+        // The keys an algorithm's configs hold, applied as `acerac train` applies them.
         acerac::TrainOptions options;
         auto factory = acerac::agent_registry().get("acerac").make_factory();
-        acerac::cli::bind_options(&app, options, *factory);
-        acerac::cli::apply_config(&app, file, acerac::cli::renamed_options(options, factory.get()));
+        acerac::apply_config_files({file}, options, *factory);
         options.validate();
         factory->validate();
     };

@@ -29,7 +29,7 @@ std::set<std::string> int_flags(const std::string& command, const std::string& a
     acerac::cli::add_rollout_command(app);
     acerac::cli::add_replay_command(app);
     acerac::cli::add_evaluate_command(app);
-    acerac::cli::add_train_command(app, algo, "Pendulum", "");
+    acerac::cli::add_train_command(app, algo);
     std::set<std::string> flags;
     for (const CLI::Option* opt : app.get_subcommand(command)->get_options()) {
         if (opt->get_type_name() == "INT" && !opt->get_lnames().empty())

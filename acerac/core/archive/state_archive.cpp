@@ -38,7 +38,8 @@ torch::Tensor read_like(const TensorArchive& in, const std::string& key,
 
 }  // namespace
 
-void StateArchive::module(const std::string& key, torch::nn::Module& m) {
+void StateArchive::module(const std::string& key, torch::nn::Module& m,
+                          const std::string& moved_level) {
     if (collecting()) {
         for (const auto& p : m.parameters()) collect_->push_back(p.detach().clone());
         for (const auto& b : m.buffers()) collect_->push_back(b.detach().clone());
@@ -62,7 +63,11 @@ void StateArchive::module(const std::string& key, torch::nn::Module& m) {
     std::vector<std::pair<torch::Tensor, torch::Tensor>> copies;
     for (const auto* list : {&parameters, &buffers}) {
         for (const auto& item : *list) {
-            const std::string name = key + "/" + item.key();
+            std::string name = key + "/" + item.key();
+            torch::Tensor present;
+            const bool moved = !moved_level.empty() && item.key().rfind(moved_level, 0) == 0;
+            if (moved && !in_->try_read(name, present))
+                name = key + "/" + item.key().substr(moved_level.size());
             copies.emplace_back(item.value(), read_like(*in_, name, item.value()));
         }
     }

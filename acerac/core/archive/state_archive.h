@@ -42,7 +42,9 @@ class StateArchive {
     bool collecting() const { return collect_ != nullptr; }
 
     // Parameters and buffers under key/<name>; loaded in place after a shape and finiteness check.
-    void module(const std::string& key, torch::nn::Module& m);
+    // With a `moved_level` ("mlp."), a load takes a record absent under key/<name> from
+    // key/<name without that level>: the network once had one module level less.
+    void module(const std::string& key, torch::nn::Module& m, const std::string& moved_level = "");
     // An Adam optimiser's per-parameter state (step, moments) under key/group<g>/param<i>/.
     void optimizer(const std::string& key, torch::optim::Optimizer& o);
     // Loaded in place: optimisers hold parameter tensors such as a learned log-std.

@@ -37,4 +37,13 @@ class TimeScaleRescaler : public OptionVisitor {
     std::set<std::string> keep_;
 };
 
+// The options of one struct as meant at K: every field not in `keep` rescaled by its time meaning,
+// as RunSetup rescales a run's (rollout's noise options go through here; K = 1 changes nothing).
+template <typename Options>
+void rescale_for_time_scale(Options& options, int64_t k, const std::set<std::string>& keep) {
+    if (checked_time_scale(k) == 1) return;
+    TimeScaleRescaler rescale(k, keep);
+    visit_options(options, rescale);
+}
+
 }  // namespace acerac

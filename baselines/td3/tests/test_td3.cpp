@@ -28,13 +28,15 @@ Td3Options pendulum_options() {
 
 double upper_tail(double k) { return 0.5 * std::erfc(k / std::sqrt(2.0)); }  // 1 - Phi(k)
 
-std::vector<torch::Tensor> snapshot(acerac::Mlp& net) {
+template <typename Net>  // an Mlp or a QNetwork
+std::vector<torch::Tensor> snapshot(Net& net) {
     std::vector<torch::Tensor> out;
     for (auto& p : net->parameters()) out.push_back(p.detach().clone());
     return out;
 }
 
-bool same(const std::vector<torch::Tensor>& a, acerac::Mlp& net) {
+template <typename Net>
+bool same(const std::vector<torch::Tensor>& a, Net& net) {
     auto now = net->parameters();
     for (size_t i = 0; i < a.size(); ++i)
         if (!torch::equal(a[i], now[i])) return false;
@@ -98,9 +100,8 @@ TEST_CASE("TD3 critic target on a hand-built replay: terminated stops, truncated
         a[i][0] = std::clamp(noisy, -1.0, 1.0);
     }
     REQUIRE(clipped);  // the noise clip is exercised
-    const torch::Tensor sa = torch::cat({next_obs, a}, 1);
-    const double q1 = agent->q1_target()->forward(sa)[1][0].item<double>();
-    const double q2 = agent->q2_target()->forward(sa)[1][0].item<double>();
+    const double q1 = agent->q1_target()->forward(next_obs, a)[1].item<double>();
+    const double q2 = agent->q2_target()->forward(next_obs, a)[1].item<double>();
     CHECK(y[0].item<double>() == Approx(1.5));  // terminated: r only
     const double bootstrapped = -0.5 + 0.9 * std::min(q1, q2);
     CHECK(y[1].item<double>() == Approx(bootstrapped).epsilon(1e-5));  // truncated: bootstraps
@@ -141,17 +142,17 @@ TEST_CASE("TD3 moves the actor and the targets only every policy_delay gradient 
         ++policy_steps;
         CHECK_FALSE(same(actor, agent->actor()));
         // Polyak: target = before + tau (online - before), with the online nets after this step.
-        for (auto [before, target, online] :
-             {std::tuple{&actor_target, &agent->actor_target(), &agent->actor()},
-              std::tuple{&q1_target, &agent->q1_target(), &agent->q1()}}) {
-            auto t = (*target)->parameters();
-            auto o = (*online)->parameters();
+        auto check_polyak = [](const auto& before, auto& target, auto& online) {
+            auto t = target->parameters();
+            auto o = online->parameters();
             for (size_t i = 0; i < t.size(); ++i) {
-                const auto expected = (*before)[i] + 0.05 * (o[i] - (*before)[i]);
+                const auto expected = before[i] + 0.05 * (o[i] - before[i]);
                 REQUIRE(torch::allclose(t[i], expected, 1e-6, 1e-8));
             }
-            CHECK_FALSE(same(*before, *target));
-        }
+            CHECK_FALSE(same(before, target));
+        };
+        check_polyak(actor_target, agent->actor_target(), agent->actor());
+        check_polyak(q1_target, agent->q1_target(), agent->q1());
     }
     CHECK(policy_steps == 3);
 }
