@@ -106,7 +106,9 @@ def table(env, budget):
             ours, seeds = "not run yet", ""
         else:
             m, sd = mean_sd(list(per_seed.values()))
-            ours = f"{m:.0f} ± {sd:.0f} ({len(per_seed)})"
+            # One seed has no sample sd: none is shown rather than a spread of 0.
+            spread = f" ± {sd:.0f}" if len(per_seed) > 1 else ""
+            ours = f"{m:.0f}{spread} ({len(per_seed)})"
             seeds = ", ".join(f"{v:.0f}" for v in per_seed.values())
         if pub:
             pm, ps = float(pub["return_mean"]), float(pub["return_spread"])

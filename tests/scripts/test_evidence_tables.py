@@ -41,7 +41,9 @@ for env, text in tables.items():
         line = next(l for l in text.splitlines() if l.startswith(f"| {label} |"))
         if per_seed:
             want = f"{sum(per_seed) / len(per_seed):.0f}"
-            check(line.split("|")[2].strip().startswith(want + " ±"), f"{env} {algo}: {want} in {line}")
+            check(line.split("|")[2].strip().startswith(want + " "), f"{env} {algo}: {want} in {line}")
+            check((" ± " in line.split("|")[2]) == (len(per_seed) > 1),
+                  f"{env} {algo}: a spread only over several seeds: {line}")
             cells += 1
     path = os.path.join(ROOT, "experiments/results/reduced_scale/noise-value", env, "acerac",
                         "seed0", "results.csv")
