@@ -94,6 +94,13 @@ bad_config "out of range" "eval-episodes" "eval-episodes = 0"
 bad_config "negative steps" "steps" "steps = -3"
 bad_config "unknown section" "unknown section [other]" $'[other]\nsteps = 5'
 bad_config "bad bool" "rescale-for-time-scale" "rescale-for-time-scale = maybe"
+bad_config "bool with junk" "'12abc' is not true or false" "rescale-for-time-scale = 12abc"
+bad_config "list for a number" "one value expected" "steps = [5, 6]"
+# Leading zeros are decimal, in a file and as a flag alike (CLI11 alone read "010" as octal 8).
+printf 'algo = random\nenv = Pendulum\neval-every = 0100\n' > "$tmp/zeros.ini"
+[ "$("$bin" train --config "$tmp/zeros.ini" --print-config 2>/dev/null | grep '^eval-every')" = "eval-every = 100" ] \
+    && [ "$("$bin" train --algo random --env Pendulum --eval-every 0100 --print-config 2>/dev/null | grep '^eval-every')" = "eval-every = 100" ] \
+    && pass "010-style integers are decimal in files and flags" || fail "leading zeros: not read as decimal"
 bad_config "bad cutoff" "smoothness-cutoff-hz" "smoothness-cutoff-hz = 0"
 if "$bin" train --algo acerac --env Pendulum --help > /dev/null 2>&1; then
     bad_config "acerac noise-alpha out of range" "--noise-alpha" "noise-alpha = 1.5" acerac
