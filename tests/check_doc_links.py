@@ -1,9 +1,11 @@
 #!/usr/bin/python3
 """Every `docs/FILE.md#anchor` that code, scripts or docs cite names an existing file and heading
-(GitHub's anchor rule: lower case, punctuation dropped, spaces to hyphens), and nothing cites
-material outside the repository.
+(GitHub's anchor rule: lower case, punctuation dropped, spaces to hyphens), every source path a
+Markdown file quotes (`acerac/core/agent/mlp.h`, `acerac/core/base/thread_pool.*`, `x.h/.cpp`)
+exists, and nothing cites material outside the repository.
 
 usage: check_doc_links.py REPO_ROOT"""
+import glob
 import os
 import re
 import subprocess
@@ -45,5 +47,15 @@ for f in sources:
                 cache[doc] = anchors(target)
             if anchor not in cache[doc]:
                 bad.append(f"{f}:{n}: {doc} has no heading for #{anchor}")
+# Source paths quoted in Markdown: a file that moved leaves its old path in the prose.
+QUOTED_PATH = r"`((?:acerac|baselines|envs|experiments|scripts|tests|cmake)/[\w./*\-]+)`"
+for f in [f for f in files if f.endswith(".md")]:
+    for n, line in enumerate(open(os.path.join(root, f), encoding="utf-8"), 1):
+        for quoted in re.findall(QUOTED_PATH, line):
+            if "myalgo" in quoted:  # the example algorithm a reader is about to write
+                continue
+            for path in re.sub(r"\.(h|cpp)/\.(h|cpp)$", r".\1 \g<0>", quoted).split(" ")[:1]:
+                if not glob.glob(os.path.join(root, path)):
+                    bad.append(f"{f}:{n}: quotes {quoted}, which does not exist")
 print("\n".join(bad) if bad else f"ok: every docs/ link in {len(sources)} files resolves")
 sys.exit(1 if bad else 0)
