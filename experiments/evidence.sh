@@ -9,7 +9,8 @@
 # Seed by seed, so that an unfinished sweep already compares every algorithm on the first seeds.
 # Interrupt it any time and run it again: finished runs are skipped, unfinished ones resume.
 # Finished runs' config.ini and results.csv are then copied to experiments/results/evidence/
-# (ACERAC's seed-0 runs stay where they are, in experiments/results/reduced_scale/).
+# (ACERAC's seed-0 runs stay where they are, in experiments/results/reduced_scale/), and
+# experiments/results/README.md's evidence tables are written anew from them.
 #   experiments/evidence.sh                  # local pool, one run per core, at low priority
 #   experiments/evidence.sh --bin PATH       # another acerac binary (e.g. an installed one)
 #   experiments/evidence.sh --collect        # only copy the finished runs
@@ -21,7 +22,10 @@ envs=Ant,HalfCheetah,Walker2D,Hopper  # longest first, so a pool of two ends wit
 # shellcheck source=experiments/sweep_common.sh
 source "$root/experiments/sweep_common.sh"
 parse_experiment_args evidence.sh "$@"
-collect() { collect_runs "$out" "$results"; }
+collect() {
+    collect_runs "$out" "$results"
+    python3 "$root/experiments/evidence_tables.py" --write "$root/experiments/results/README.md"
+}
 
 if [ $collect_only -eq 1 ]; then
     collect

@@ -12,6 +12,9 @@ none falls on it).
 
   experiments/evidence_tables.py                 # print the tables
   experiments/evidence_tables.py --budget 500000 # another budget (the 3M PPO runs)
+  experiments/evidence_tables.py --write experiments/results/README.md
+      # replace the block between the file's "<!-- evidence tables -->" and
+      # "<!-- end evidence tables -->" lines with the tables (a test checks that it is current)
 """
 import argparse
 import csv
@@ -124,11 +127,33 @@ def table(env, budget):
     return "\n".join(lines)
 
 
+BEGIN, END = "<!-- evidence tables -->", "<!-- end evidence tables -->"
+
+
+def write_block(path, tables):
+    """The file with its marked block replaced by the tables; atomic (a temporary file renamed)."""
+    text = open(path).read()
+    if BEGIN not in text or END not in text:
+        sys.exit(f"error: {path} has no '{BEGIN}' ... '{END}' block")
+    head, rest = text.split(BEGIN, 1)
+    tail = rest.split(END, 1)[1]
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(f"{head}{BEGIN}\n{tables}\n{END}{tail}")
+    os.replace(tmp, path)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--budget", type=float, default=250000)
+    p.add_argument("--write", metavar="FILE", help="update FILE's evidence-tables block")
     args = p.parse_args()
-    print("\n\n".join(table(env, args.budget) for env in ENVS))
+    tables = "\n\n".join(table(env, args.budget) for env in ENVS)
+    if args.write:
+        write_block(args.write, tables)
+        print(f"wrote the tables into {args.write}")
+    else:
+        print(tables)
 
 
 if __name__ == "__main__":

@@ -77,4 +77,23 @@ with tempfile.TemporaryDirectory() as tmp:
                       f"plot and evidence_tables agree on {f[0]} {f[1]}: {f[4]} ~ {ours}")
                 agreed += 1
 check(agreed >= 4, f"{agreed} cells of plot and evidence_tables compared")
+
+# experiments/results/README.md's block is the script's output for the committed data; --write
+# replaces only the block, and refuses a file without one.
+readme = os.path.join(ROOT, "experiments", "results", "README.md")
+text = open(readme).read()
+block = text.split("<!-- evidence tables -->\n", 1)[1].split("\n<!-- end evidence tables -->")[0]
+check(block == out.rstrip("\n"), "experiments/results/README.md holds the current tables "
+      "(run experiments/evidence_tables.py --write experiments/results/README.md)")
+with tempfile.TemporaryDirectory() as tmp:
+    copy = os.path.join(tmp, "README.md")
+    open(copy, "w").write(text.replace(block, "stale"))
+    subprocess.run([sys.executable, os.path.join(ROOT, "experiments", "evidence_tables.py"),
+                    "--write", copy], check=True, capture_output=True)
+    check(open(copy).read() == text, "--write restores the block and leaves the rest as it was")
+    open(copy, "w").write("no block here\n")
+    res = subprocess.run([sys.executable, os.path.join(ROOT, "experiments", "evidence_tables.py"),
+                          "--write", copy], capture_output=True, text=True)
+    check(res.returncode != 0 and "block" in res.stderr and open(copy).read() == "no block here\n",
+          "--write refuses a file without the block, leaving it as it was")
 sys.exit(check.exit_code())
