@@ -40,6 +40,11 @@ target_compile_definitions(test_configs PRIVATE ACERAC_CLI="$<TARGET_FILE:acerac
 
 # The command line end to end, and source formatting.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:acerac>)
+# The benchmarks' command lines (bad arguments refused in one line, a tiny run prints its row).
+if(TARGET env_bench AND TARGET update_bench)
+    add_test(NAME bench_args COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bench_args.sh
+        $<TARGET_FILE:env_bench> $<TARGET_FILE:update_bench>)
+endif()
 # Every docs/FILE.md#anchor the sources cite exists; nothing cites material outside the repository.
 add_test(NAME doc_links COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_links.py ${PROJECT_SOURCE_DIR})
 # The core's rooms: who may include what (docs/extending.md#the-cores-rooms); and that the check
@@ -68,6 +73,8 @@ add_test(NAME noise_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_noise_
 add_subdirectory(robust)
 add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_resume.sh $<TARGET_FILE:acerac>)
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_sweep.sh $<TARGET_FILE:acerac>)
+# The experiment scripts' shared parts: committed runs adopted on a fresh machine, collection.
+add_test(NAME sweep_common COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_sweep_common.sh)
 set_tests_properties(sweep PROPERTIES RUN_SERIAL TRUE)
 add_test(NAME smoke_bullet COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_smoke_bullet.sh
          $<TARGET_FILE:acerac>)

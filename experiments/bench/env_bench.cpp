@@ -2,12 +2,15 @@
 // usage: env_bench [steps_per_env=5000] [num_envs=2] [env names...]
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "acerac/core/base/strings.h"
 #include "acerac/core/env/env_registry.h"
 #include "acerac/core/env/vec_env.h"
 
@@ -47,15 +50,9 @@ double vec_env_rate(const std::string& name, int num_envs, int threads, int step
     return static_cast<double>(steps_per_env) * num_envs / seconds(t0);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-    torch::set_num_threads(1);
-    const int steps = argc > 1 ? std::stoi(argv[1]) : 5000;
-    const int num_envs = argc > 2 ? std::stoi(argv[2]) : 2;
-    std::vector<std::string> names;
-    for (int i = 3; i < argc; ++i) names.push_back(argv[i]);
+void run(int steps, int num_envs, std::vector<std::string> names) {
     if (names.empty()) names = acerac::env_registry().names();
+    for (auto& name : names) name = acerac::env_registry().get(name).name;  // before any timing
     std::printf("%-12s %14s %18s %18s %8s\n", "env", "single env/s",
                 ("VecEnv x" + std::to_string(num_envs) + " 1 thr/s").c_str(),
                 ("VecEnv x" + std::to_string(num_envs) + " 2 thr/s").c_str(), "speedup");
@@ -68,6 +65,26 @@ int main(int argc, char** argv) {
         // The VecEnv steps cheap envs serially even with 2 threads (a hand-off costs more).
         std::printf("%-12s %14.0f %18.0f %18.0f %7.2fx  %s\n", name.c_str(), single, one, two,
                     two / one, on_threads ? "threads" : "serial");
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    torch::set_num_threads(1);
+    constexpr const char* kUsage = "usage: env_bench [steps_per_env >= 1] [num_envs >= 1] [envs]";
+    try {
+        const long long steps = argc > 1 ? acerac::parse_int(argv[1], "steps_per_env") : 5000;
+        const long long num_envs = argc > 2 ? acerac::parse_int(argv[2], "num_envs") : 2;
+        if (steps < 1 || num_envs < 1 || steps > (1 << 30) || num_envs > 4096) {
+            std::fprintf(stderr, "%s\n", kUsage);
+            return 2;
+        }
+        run(static_cast<int>(steps), static_cast<int>(num_envs),
+            std::vector<std::string>(argv + std::min(argc, 3), argv + argc));
+    } catch (const std::invalid_argument& e) {  // not an integer, or an unknown env
+        std::fprintf(stderr, "error: %s\n%s\n", e.what(), kUsage);
+        return 2;
     }
     return 0;
 }

@@ -19,12 +19,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "acerac/core/agent/agent.h"
 #include "acerac/core/agent/mlp.h"
+#include "acerac/core/base/strings.h"
 #include "acerac/core/env/vec_env.h"
 #include "acerac/core/run/compute_threads.h"
 
@@ -287,13 +289,20 @@ int main(int argc, char** argv) {
     // docs/performance.md#allocator-thresholds).
     mallopt(M_MMAP_THRESHOLD, 256 << 20);
     mallopt(M_TRIM_THRESHOLD, 512 << 20);
-    const int iterations = argc > 1 ? std::atoi(argv[1]) : 100;
-    const int64_t ant_steps = argc > 2 ? std::atoll(argv[2]) : 300;
+    long long iterations = 100, ant_steps = 300;
+    try {
+        if (argc > 1) iterations = acerac::parse_int(argv[1], "iterations");
+        if (argc > 2) ant_steps = acerac::parse_int(argv[2], "ant_steps");
+    } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        iterations = 0;  // the usage line below
+    }
     std::vector<std::string> algos;
     for (int i = 3; i < argc; ++i) algos.push_back(argv[i]);
     if (algos.empty()) algos = {"acerac", "sac", "sac-sim", "ppo", "acer"};
-    if (iterations < 1 || ant_steps < 0) {
-        std::fprintf(stderr, "usage: update_bench [iterations >= 1] [ant_steps >= 0] [agents]\n");
+    if (iterations < 1 || iterations > 1000000 || ant_steps < 0) {
+        std::fprintf(stderr,
+                     "usage: update_bench [iterations in 1..1000000] [ant_steps >= 0] [agents]\n");
         return 2;
     }
     const int default_blas = acerac::blas_threads();
