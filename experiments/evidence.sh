@@ -7,7 +7,8 @@
 #      (--config-set rllib);
 #   2. PPO (--config-set rllib) on the four envs, 3M steps, seeds 0-4.
 # Seed by seed, so that an unfinished sweep already compares every algorithm on the first seeds.
-# Interrupt it any time and run it again: finished runs are skipped, unfinished ones resume.
+# Interrupt it any time and run it again: finished runs are skipped, unfinished ones resume; runs
+# committed under experiments/results/evidence count as finished, on any machine.
 # Finished runs' config.ini and results.csv are then copied to experiments/results/evidence/
 # (ACERAC's seed-0 runs stay where they are, in experiments/results/reduced_scale/), and
 # experiments/results/README.md's evidence tables are written anew from them.
@@ -46,6 +47,8 @@ for variant in value noise-value; do
         fi
     done
 done
+
+adopt_committed_runs "$results" "$out"
 
 run=(--steps 250000 --eval-every 10000 --checkpoint-every 10000)
 for seed in 0 1 2; do

@@ -35,3 +35,18 @@ collect_runs() {
         cp "$run/config.ini" "$run/results.csv" "$results/$rel/"
     done < <(find "$out" -name DONE 2> /dev/null | sort)
 }
+
+# adopt_committed_runs RESULTS OUT: every run committed under RESULTS counts as a finished run of
+# the sweep in OUT (its config.ini and results.csv copied, a DONE file saying "committed run"),
+# so a sweep started on a fresh machine runs only what is not committed yet.
+adopt_committed_runs() {
+    local results=$1 out=$2 csv run rel
+    while IFS= read -r csv; do
+        run=$(dirname "$csv")
+        rel=${run#"$results"/}
+        [ -f "$out/$rel/DONE" ] && continue
+        mkdir -p "$out/$rel"
+        cp "$run/config.ini" "$run/results.csv" "$out/$rel/"
+        echo "committed run" > "$out/$rel/DONE"
+    done < <(find "$results" -name results.csv 2> /dev/null | sort)
+}

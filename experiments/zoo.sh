@@ -7,7 +7,8 @@
 #              the free log-std started where the zoo's log_std_init puts it (-2, Ant -1);
 #   sac/       SAC `--config-set zoo` (gSDE) on Hopper at the Hopper check's 150k steps, beside
 #              `zoo-gaussian` (sac_white/).
-# Interrupt it any time and run it again: finished runs are skipped, unfinished ones resume.
+# Interrupt it any time and run it again: finished runs are skipped, unfinished ones resume; runs
+# committed under experiments/results/zoo count as finished, on any machine.
 # Finished runs' config.ini and results.csv are then copied to experiments/results/zoo/.
 #   experiments/zoo.sh                  # local pool, one run per core, at low priority
 #   experiments/zoo.sh --bin PATH       # another acerac binary (e.g. an installed one)
@@ -23,6 +24,7 @@ collect() { collect_runs "$out" "$results"; }
 
 run=(--eval-every 10000 --checkpoint-every 100000)
 if [ $collect_only -eq 0 ]; then
+    adopt_committed_runs "$results" "$out"
     for seed in 0 1; do
         "${sweep[@]}" --algos ppo --envs Ant,HalfCheetah,Walker2D,Hopper --seeds "$seed" \
             --out "$out/ppo" -- --config-set zoo "${run[@]}"
