@@ -11,7 +11,8 @@
 # committed under experiments/results/evidence count as finished, on any machine.
 # Finished runs' config.ini and results.csv are then copied to experiments/results/evidence/
 # (ACERAC's seed-0 runs stay where they are, in experiments/results/reduced_scale/), and
-# experiments/results/README.md's evidence tables are written anew from them.
+# experiments/results/README.md's evidence tables and docs/images/evidence/'s figures are drawn
+# anew from them (experiments/evidence_figures.sh).
 #   experiments/evidence.sh                  # local pool, one run per core, at low priority
 #   experiments/evidence.sh --bin PATH       # another acerac binary (e.g. an installed one)
 #   experiments/evidence.sh --collect        # only copy the finished runs
@@ -26,6 +27,7 @@ parse_experiment_args evidence.sh "$@"
 collect() {
     collect_runs "$out" "$results"
     python3 "$root/experiments/evidence_tables.py" --write "$root/experiments/results/README.md"
+    "$root/experiments/evidence_figures.sh" > /dev/null
 }
 
 if [ $collect_only -eq 1 ]; then

@@ -119,6 +119,25 @@ def main():
         check(rc == 0 and ["Hopper", "sac", "2"] in [r[:3] for r in rows] and
               "read 4 results.csv:" in out, f"the table over loose folders: {out[:400]}")
 
+        # --per-env: one more figure per env, listed; an algorithm keeps its colour in all.
+        per_env = os.path.join(tmp, "per_env_out")
+        rc, out, _ = run_plot(loose, "--per-env", "--out", per_env)
+        wrote = out.split("wrote:")[-1].split()
+        check(rc == 0 and sorted(os.path.basename(w) for w in wrote) ==
+              ["learning_curves.png", "learning_curves_Ant.png", "learning_curves_Hopper.png",
+               "smoothness.png"] and all(os.path.getsize(w) > 0 for w in wrote),
+              f"--per-env writes and lists one figure per env: {wrote}")
+        runs = plot.load_runs(loose)
+        colors = plot.algo_colors(runs)
+        hopper_only = {k: v for k, v in runs.items() if k[0] == "Hopper"}
+        rec = Recorder()
+        with rec.wrap("plot"):
+            plot.draw_curves(hopper_only, [], os.path.join(tmp, "hopper.png"), colors)
+        drawn = {k["label"].split(" (")[0]: k["color"] for _, k in rec.named("plot")}
+        check(drawn == {"sac": colors["sac"]} and
+              plot.algo_colors(hopper_only)["sac"] != colors["sac"],
+              f"an env's own figure keeps the colours of the whole set: {drawn}")
+
         # Nothing to draw: one line, exit 2.
         empty = os.path.join(tmp, "empty")
         os.makedirs(empty)
