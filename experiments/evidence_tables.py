@@ -2,7 +2,8 @@
 """The paper's comparison at 250k steps from the committed evidence runs: per env, a markdown table
 of every algorithm's return (ours: mean ± sd over the seeds that finished, and each seed's value)
 next to the published one at 0.25M steps (mean ± its spread), the ratio, and a mark when ours
-lies outside the published mean ± 2 spreads.
+lies outside the published mean ± 2 spreads; then the algorithms' order per env, ours next to
+the published one at the same budget, at 3M, and the paper's (docs/acerac.md#what-a-250k-budget-can-test).
 
 Our value per seed is computed as the published number was, by the rule scripts/plot --published
 uses too (scripts/published_rule.py): when the published row's protocol says "the mean of the
@@ -127,6 +128,58 @@ def table(env, budget):
     return "\n".join(lines)
 
 
+# Short names for the ranking; the published ACERAC rows are the noise-value critic's.
+SHORT = {"defaults/acerac": "ACERAC", "noise-value/acerac": "ACERAC-nv", "defaults/acer": "ACER",
+         "rllib/sac": "SAC", "rllib/ppo": "PPO", "defaults/td3": "TD3"}
+PAPER_BUDGET = 3000000  # the paper's figure ends at 3M steps
+# The paper's own order at 3M, read off its Figure 3 (its values were not published; the paper's
+# value-critic ACERAC, docs/acerac.md#published-results).
+PAPER_FIGURE = {"Ant": "ACERAC > ACER ≈ SAC > PPO", "HalfCheetah": "ACERAC ≳ ACER > SAC > PPO",
+                "Hopper": "ACERAC ≈ ACER > PPO > SAC", "Walker2D": "PPO > ACERAC ≈ SAC > ACER"}
+
+
+def ours_mean(set_name, env, algo, reduced, budget, protocol):
+    values = [value_at(evaluations(path), budget, protocol)
+              for path in seed_runs(set_name, env, algo, reduced).values()]
+    values = [v for v in values if v is not None]
+    return (mean_sd(values)[0], len(values)) if values else (None, 0)
+
+
+def ranked(scores):
+    """'A > B > C' from {name: value}, best first (ties keep the row order)."""
+    return " > ".join(name for name, _ in sorted(scores.items(), key=lambda kv: -kv[1]))
+
+
+def ranking_table(budget):
+    """Per env: our order at `budget` next to the published orders at `budget` and at 3M (the
+    release data: the noise-value ACERAC, ACER, RLlib's SAC and PPO; TD3 has no published point
+    at these budgets) and the paper's own order at 3M."""
+    lines = [f"**Ranking** (best first; ours at {budget / 1e6:g}M over the seeds that finished, "
+             "the number of seeds in brackets; ACERAC is the paper's value critic, ACERAC-nv the "
+             "later noise-value critic, the one of the published release data)", "",
+             f"| env | ours at {budget / 1e6:g}M | published at {budget / 1e6:g}M | "
+             f"published at {PAPER_BUDGET / 1e6:g}M | the paper at {PAPER_BUDGET / 1e6:g}M "
+             "(its Figure 3) |", "|---|---|---|---|---|"]
+    for env in ENVS:
+        ours, published = {}, {budget: {}, PAPER_BUDGET: {}}
+        for _, set_name, algo, reduced, file, pub_algo, note in ROWS:
+            name = SHORT[f"{set_name}/{algo}"]
+            pub = published_row(file, pub_algo, env, budget)
+            m, n = ours_mean(set_name, env, algo, reduced, budget, pub["protocol"] if pub else "")
+            if m is not None:
+                ours[f"{name} ({n})"] = m
+            if note:  # the published row is another variant's: it is ranked under that name
+                continue
+            for b in published:
+                row = published_row(file, pub_algo, env, b)
+                if row:
+                    published[b][name] = float(row["return_mean"])
+        cells = [ranked(ours) or "no run yet", ranked(published[budget]) or "—",
+                 ranked(published[PAPER_BUDGET]) or "—", PAPER_FIGURE[env]]
+        lines.append(f"| {env} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 BEGIN, END = "<!-- evidence tables -->", "<!-- end evidence tables -->"
 
 
@@ -148,7 +201,7 @@ def main():
     p.add_argument("--budget", type=float, default=250000)
     p.add_argument("--write", metavar="FILE", help="update FILE's evidence-tables block")
     args = p.parse_args()
-    tables = "\n\n".join(table(env, args.budget) for env in ENVS)
+    tables = "\n\n".join([table(env, args.budget) for env in ENVS] + [ranking_table(args.budget)])
     if args.write:
         write_block(args.write, tables)
         print(f"wrote the tables into {args.write}")

@@ -78,6 +78,37 @@ with tempfile.TemporaryDirectory() as tmp:
                 agreed += 1
 check(agreed >= 4, f"{agreed} cells of plot and evidence_tables compared")
 
+# The ranking: ours is the order of the tables' "ours" means; the published orders are those of
+# the CSVs' numbers (noise-value ACERAC, ACER, RLlib SAC and PPO), read here independently.
+short = {"ACERAC (value critic, the paper's)": "ACERAC", "ACERAC (noise-value critic)": "ACERAC-nv",
+         "ACER": "ACER", "SAC (rllib set)": "SAC", "PPO (rllib set)": "PPO", "TD3": "TD3"}
+ranking = {l.split("|")[1].strip(): [c.strip() for c in l.split("|")[2:6]]
+           for l in out.split("**Ranking**", 1)[1].splitlines() if l.startswith("| ") and
+           not l.startswith("| env")}
+check(sorted(ranking) == sorted(tables), f"a ranking row per env: {sorted(ranking)}")
+published = {}
+for name, algo in (("acerac_release", "acerac"), ("acerac_release", "acer"),
+                   ("rllib_baselines", "sac"), ("rllib_baselines", "ppo")):
+    with open(os.path.join(ROOT, "experiments", "published", name + ".csv")) as f:
+        for r in csv.DictReader(f):
+            if r["algo"] == algo and r["time_scale"] == "1":
+                published[(r["env"], algo, int(float(r["budget_steps"])))] = float(r["return_mean"])
+names = {"acerac": "ACERAC-nv", "acer": "ACER", "sac": "SAC", "ppo": "PPO"}
+for env, text in tables.items():
+    means = {}
+    for line in text.splitlines():
+        cols = [c.strip() for c in line.split("|")]
+        if len(cols) > 3 and cols[1] in short and cols[2] != "not run yet":
+            means[f"{short[cols[1]]} ({cols[2].split('(')[-1].rstrip(')')})"] = \
+                float(cols[2].split(" ")[0])
+    want = " > ".join(sorted(means, key=lambda k: -means[k]))
+    check(ranking[env][0] == want, f"{env}: our order {ranking[env][0]} is the tables' {want}")
+    for column, budget in ((1, 250000), (2, 3000000)):
+        pub = {names[a]: v for (e, a, b), v in published.items() if e == env and b == budget}
+        want = " > ".join(sorted(pub, key=lambda k: -pub[k]))
+        check(ranking[env][column] == want, f"{env} published at {budget}: {ranking[env][column]}"
+              f" is the CSVs' {want}")
+
 # experiments/results/README.md's block is the script's output for the committed data; --write
 # replaces only the block, and refuses a file without one.
 readme = os.path.join(ROOT, "experiments", "results", "README.md")
