@@ -6,7 +6,8 @@
 #      with their defaults, SAC and PPO with the settings behind the published RLlib curves
 #      (--config-set rllib);
 #   2. PPO (--config-set rllib) on the four envs, 3M steps, seeds 0-4.
-# Seed by seed, so that an unfinished sweep already compares every algorithm on the first seeds.
+# Seed by seed, so that an unfinished sweep already compares every algorithm on the first seeds
+# (and, within a seed, the short runs first).
 # Interrupt it any time and run it again: finished runs are skipped, unfinished ones resume; runs
 # committed under experiments/results/evidence count as finished, on any machine.
 # Finished runs' config.ini and results.csv are then copied to experiments/results/evidence/
@@ -53,15 +54,22 @@ done
 adopt_committed_runs "$results" "$out"
 
 run=(--steps 250000 --eval-every 10000 --checkpoint-every 10000)
+ppo_3m=(--steps 3000000 --eval-every 10000 --checkpoint-every 100000 --config-set rllib)
+# Within a seed the short runs first (PPO ~5 min, PPO at 3M ~20 min, TD3 ~30 min, SAC ~45 min,
+# ACER ~70 min, ACERAC 1-2 h on a free core): a session that ends, or a machine that is replaced,
+# loses only unfinished runs, so the most runs finish first.
 for seed in 0 1 2; do
-    "${sweep[@]}" --algos ppo,sac --envs "$envs" --seeds "$seed" --out "$out/rllib" \
+    "${sweep[@]}" --algos ppo --envs "$envs" --seeds "$seed" --out "$out/rllib" \
         -- "${run[@]}" --config-set rllib
-    "${sweep[@]}" --algos td3,acer,acerac --envs "$envs" --seeds "$seed" --out "$out/defaults" \
+    "${sweep[@]}" --algos td3 --envs "$envs" --seeds "$seed" --out "$out/defaults" -- "${run[@]}"
+    "${sweep[@]}" --algos ppo --envs "$envs" --seeds "$seed" --out "$out/ppo_3m" -- "${ppo_3m[@]}"
+    "${sweep[@]}" --algos sac --envs "$envs" --seeds "$seed" --out "$out/rllib" \
+        -- "${run[@]}" --config-set rllib
+    "${sweep[@]}" --algos acer,acerac --envs "$envs" --seeds "$seed" --out "$out/defaults" \
         -- "${run[@]}"
     "${sweep[@]}" --algos acerac --envs "$envs" --seeds "$seed" --out "$out/noise-value" \
         -- "${run[@]}" --config-set noise-value
     collect
 done
-"${sweep[@]}" --algos ppo --envs "$envs" --seeds 0-4 --out "$out/ppo_3m" \
-    -- --steps 3000000 --eval-every 10000 --checkpoint-every 100000 --config-set rllib
+"${sweep[@]}" --algos ppo --envs "$envs" --seeds 3-4 --out "$out/ppo_3m" -- "${ppo_3m[@]}"
 collect
