@@ -55,7 +55,7 @@ adopt_committed_runs "$results" "$out"
 
 run=(--steps 250000 --eval-every 10000 --checkpoint-every 10000)
 ppo_3m=(--steps 3000000 --eval-every 10000 --checkpoint-every 100000 --config-set rllib)
-# Within a seed the short runs first (PPO ~5 min, PPO at 3M ~20 min, TD3 ~30 min, SAC ~45 min,
+# Within a seed the short runs first (PPO ~3 min, TD3 ~30 min, PPO at 3M ~30 min, SAC ~45 min,
 # ACER ~70 min, ACERAC 1-2 h on a free core): a session that ends, or a machine that is replaced,
 # loses only unfinished runs, so the most runs finish first.
 for seed in 0 1 2; do
