@@ -122,12 +122,23 @@ def table(env, budget):
         ratio, mark = "", note
         if pub and per_seed:
             ratio = f"{m / pm:.2f}" if pm > 0 else "n/a"
-            if abs(m - pm) > 2 * ps:
-                mark = "outside ± 2 sd" + (f"; {note}" if note else "")
+            outside = abs(m - pm) > 2 * ps
+            why = EXPLAINED.get((env, label))
+            if why and not outside:
+                bad_input(f"EXPLAINED has {env} / {label}, which is inside the published ± 2 sd")
+            if outside:
+                mark = "outside ± 2 sd" + (f": {why}" if why else "") + (f"; {note}" if note else "")
         lines.append(f"| {label} | {ours} | {seeds} | {published} | {ratio} | {mark} |")
     return "\n".join(lines)
 
 
+# Why a cell lies outside the published mean ± 2 sd, once enough seeds say it is no seed luck;
+# keyed by (env, row label). An explanation of a cell that is no longer outside stops the script.
+EXPLAINED = {
+    ("Ant", "PPO (rllib set)"):
+        "all 3 seeds above (879-931): not seed luck; the one known difference from the published "
+        "runs is their unpublished custom model (docs/baselines.md#ppo-as-rllib-ran-it)",
+}
 # Short names for the ranking; the published ACERAC rows are the noise-value critic's.
 SHORT = {"defaults/acerac": "ACERAC", "noise-value/acerac": "ACERAC-nv", "defaults/acer": "ACER",
          "rllib/sac": "SAC", "rllib/ppo": "PPO", "defaults/td3": "TD3"}

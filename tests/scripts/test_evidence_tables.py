@@ -109,6 +109,20 @@ for env, text in tables.items():
         check(ranking[env][column] == want, f"{env} published at {budget}: {ranking[env][column]}"
               f" is the CSVs' {want}")
 
+# An explanation kept for a cell that is no longer outside the published ± 2 sd stops the script.
+from importlib.machinery import SourceFileLoader  # noqa: E402
+tables_module = SourceFileLoader(
+    "evidence_tables", os.path.join(ROOT, "experiments", "evidence_tables.py")).load_module()
+inside = next((env, label) for env, text in tables.items() for label in ("PPO (rllib set)",)
+              for line in text.splitlines() if line.startswith(f"| {label} |") and
+              "outside" not in line and "not run yet" not in line)
+tables_module.EXPLAINED[inside] = "stale"
+try:
+    tables_module.table(inside[0], 250000)
+    check(False, f"a stale explanation of {inside} is refused")
+except SystemExit as e:
+    check(e.code == 2, f"a stale explanation of {inside} is refused (exit {e.code})")
+
 # experiments/results/README.md's block is the script's output for the committed data; --write
 # replaces only the block, and refuses a file without one.
 readme = os.path.join(ROOT, "experiments", "results", "README.md")
