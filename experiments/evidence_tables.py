@@ -3,7 +3,8 @@
 of every algorithm's return (ours: mean ± sd over the seeds that finished, and each seed's value)
 next to the published one at 0.25M steps (mean ± its spread), the ratio, and a mark when ours
 lies outside the published mean ± 2 spreads; then the algorithms' order per env, ours next to
-the published one at the same budget, at 3M, and the paper's (docs/acerac.md#what-a-250k-budget-can-test).
+the published one at the same budget, at 3M, and the paper's (docs/acerac.md#what-a-250k-budget-can-test);
+then PPO's full-budget runs (ppo_3m/) against RLlib's 1M and 3M points.
 
 Our value per seed is computed as the published number was, by the rule scripts/plot --published
 uses too (scripts/published_rule.py): when the published row's protocol says "the mean of the
@@ -94,41 +95,62 @@ def mean_sd(values):
     return m, sd
 
 
+def cells(env, budget, row):
+    """One row's cells at `budget`: ours (mean ± sd, seeds), each seed, published, ratio, mark."""
+    label, set_name, algo, reduced, file, pub_algo, note = row
+    pub = published_row(file, pub_algo, env, budget)
+    protocol = pub["protocol"] if pub else ""
+    per_seed = {}
+    for seed, path in sorted(seed_runs(set_name, env, algo, reduced).items()):
+        v = value_at(evaluations(path), budget, protocol)
+        if v is not None:
+            per_seed[seed] = v
+    if not per_seed:
+        ours, seeds = "not run yet", ""
+    else:
+        m, sd = mean_sd(list(per_seed.values()))
+        # One seed has no sample sd: none is shown rather than a spread of 0.
+        spread = f" ± {sd:.0f}" if len(per_seed) > 1 else ""
+        ours = f"{m:.0f}{spread} ({len(per_seed)})"
+        seeds = ", ".join(f"{v:.0f}" for v in per_seed.values())
+    if pub:
+        pm, ps = float(pub["return_mean"]), float(pub["return_spread"])
+        published = f"{pm:.0f} ± {ps:.0f} ({pub['seeds']})"
+    else:
+        published = "—"
+    ratio, mark = "", note
+    if pub and per_seed:
+        ratio = f"{m / pm:.2f}" if pm > 0 else "n/a"
+        outside = abs(m - pm) > 2 * ps
+        why = EXPLAINED.get((env, label))
+        if why and not outside:
+            bad_input(f"EXPLAINED has {env} / {label}, which is inside the published ± 2 sd")
+        if outside:
+            mark = "outside ± 2 sd" + (f": {why}" if why else "") + (f"; {note}" if note else "")
+    return [ours, seeds, published, ratio, mark]
+
+
 def table(env, budget):
     lines = [f"**{env}** at {budget / 1e6:g}M steps", "",
              "| algorithm | ours (mean ± sd, seeds) | each seed | published | ratio | |",
              "|---|---|---|---|---|---|"]
-    for label, set_name, algo, reduced, file, pub_algo, note in ROWS:
-        pub = published_row(file, pub_algo, env, budget)
-        protocol = pub["protocol"] if pub else ""
-        per_seed = {}
-        for seed, path in sorted(seed_runs(set_name, env, algo, reduced).items()):
-            v = value_at(evaluations(path), budget, protocol)
-            if v is not None:
-                per_seed[seed] = v
-        if not per_seed:
-            ours, seeds = "not run yet", ""
-        else:
-            m, sd = mean_sd(list(per_seed.values()))
-            # One seed has no sample sd: none is shown rather than a spread of 0.
-            spread = f" ± {sd:.0f}" if len(per_seed) > 1 else ""
-            ours = f"{m:.0f}{spread} ({len(per_seed)})"
-            seeds = ", ".join(f"{v:.0f}" for v in per_seed.values())
-        if pub:
-            pm, ps = float(pub["return_mean"]), float(pub["return_spread"])
-            published = f"{pm:.0f} ± {ps:.0f} ({pub['seeds']})"
-        else:
-            published = "—"
-        ratio, mark = "", note
-        if pub and per_seed:
-            ratio = f"{m / pm:.2f}" if pm > 0 else "n/a"
-            outside = abs(m - pm) > 2 * ps
-            why = EXPLAINED.get((env, label))
-            if why and not outside:
-                bad_input(f"EXPLAINED has {env} / {label}, which is inside the published ± 2 sd")
-            if outside:
-                mark = "outside ± 2 sd" + (f": {why}" if why else "") + (f"; {note}" if note else "")
-        lines.append(f"| {label} | {ours} | {seeds} | {published} | {ratio} | {mark} |")
+    for row in ROWS:
+        lines.append(f"| {row[0]} | " + " | ".join(cells(env, budget, row)) + " |")
+    return "\n".join(lines)
+
+
+# PPO at the full published budget (part 2 of the evidence), against RLlib's 1M and 3M points.
+PPO_3M = ("PPO (rllib set)", "ppo_3m", "ppo", None, "rllib_baselines", "ppo", "")
+
+
+def ppo_3m_table():
+    lines = ["**PPO at 3M steps** (`ppo_3m/`, seeds 0-4), against RLlib's points at 1M and 3M", "",
+             "| env | budget | ours (mean ± sd, seeds) | each seed | published | ratio | |",
+             "|---|---|---|---|---|---|---|"]
+    for env in ENVS:
+        for budget in (1000000, 3000000):
+            lines.append(f"| {env} | {budget / 1e6:g}M | " +
+                         " | ".join(cells(env, budget, PPO_3M)) + " |")
     return "\n".join(lines)
 
 
@@ -212,7 +234,8 @@ def main():
     p.add_argument("--budget", type=float, default=250000)
     p.add_argument("--write", metavar="FILE", help="update FILE's evidence-tables block")
     args = p.parse_args()
-    tables = "\n\n".join([table(env, args.budget) for env in ENVS] + [ranking_table(args.budget)])
+    tables = "\n\n".join([table(env, args.budget) for env in ENVS] +
+                           [ranking_table(args.budget), ppo_3m_table()])
     if args.write:
         write_block(args.write, tables)
         print(f"wrote the tables into {args.write}")

@@ -83,7 +83,8 @@ check(agreed >= 4, f"{agreed} cells of plot and evidence_tables compared")
 short = {"ACERAC (value critic, the paper's)": "ACERAC", "ACERAC (noise-value critic)": "ACERAC-nv",
          "ACER": "ACER", "SAC (rllib set)": "SAC", "PPO (rllib set)": "PPO", "TD3": "TD3"}
 ranking = {l.split("|")[1].strip(): [c.strip() for c in l.split("|")[2:6]]
-           for l in out.split("**Ranking**", 1)[1].splitlines() if l.startswith("| ") and
+           for l in out.split("**Ranking**", 1)[1].split("\n\n**", 1)[0].splitlines()
+           if l.startswith("| ") and
            not l.startswith("| env")}
 check(sorted(ranking) == sorted(tables), f"a ranking row per env: {sorted(ranking)}")
 published = {}
@@ -108,6 +109,13 @@ for env, text in tables.items():
         want = " > ".join(sorted(pub, key=lambda k: -pub[k]))
         check(ranking[env][column] == want, f"{env} published at {budget}: {ranking[env][column]}"
               f" is the CSVs' {want}")
+
+# PPO at 3M: a row per env and budget (1M, 3M), the published cell RLlib's number at that budget.
+ppo_rows = [l.split("|") for l in out.split("**PPO at 3M steps**", 1)[1].splitlines()
+            if l.startswith("| ") and not l.startswith("| env")]
+check(len(ppo_rows) == 8 and all(
+    r[5].strip().startswith(f"{published[(r[1].strip(), 'ppo', int(float(r[2].strip()[:-1]) * 1e6))]:.0f} ")
+    for r in ppo_rows), f"the PPO 3M table's published cells are RLlib's: {ppo_rows[:2]}")
 
 # An explanation kept for a cell that is no longer outside the published ± 2 sd stops the script.
 from importlib.machinery import SourceFileLoader  # noqa: E402
