@@ -140,7 +140,7 @@ def table(env, budget):
 
 
 # PPO at the full published budget (part 2 of the evidence), against RLlib's 1M and 3M points.
-PPO_3M = ("PPO (rllib set)", "ppo_3m", "ppo", None, "rllib_baselines", "ppo", "")
+PPO_3M = ("PPO (rllib set, 3M runs)", "ppo_3m", "ppo", None, "rllib_baselines", "ppo", "")
 
 
 def ppo_3m_table():
