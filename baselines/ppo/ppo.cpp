@@ -235,29 +235,96 @@ Advantages PpoAgent::advantages(const ReplayStorage& rollout) {
     return out;
 }
 
+// The rollout as the epochs read it: flat [T * N] rows, with what the rollout policy and value
+// function said about them (fixed during the update).
+struct PpoAgent::UpdateBatch {
+    torch::Tensor obs, actions;
+    torch::Tensor advantages, returns, old_values;
+    // The rollout policy: log-densities for the ratios and, in penalty mode, its Gaussian for
+    // KL(old || new) (old_log_std a copy: the free log-std is updated in place).
+    torch::Tensor old_log_prob, old_mean, old_log_std;
+};
+
+// One minibatch's figures, summed into the update's metrics.
+struct PpoAgent::MinibatchStats {
+    double policy_loss = 0, value_loss = 0, clip_fraction = 0, mean_abs = 0, grad_norm = 0;
+    double approx_kl = 0;  // of the minibatch before its step
+    double kl = 0;         // penalty mode: the closed-form KL(old || new), before the step
+};
+
+PpoAgent::UpdateBatch PpoAgent::update_batch(const ReplayStorage& rollout) {
+    const int64_t B = rollout_rows() * num_envs();
+    UpdateBatch batch;
+    batch.obs = rollout.field("obs").reshape({B, obs_dim()});
+    batch.actions = rollout.field("action").reshape({B, act_dim()});
+    const Advantages gae = advantages(rollout);
+    batch.returns = gae.returns, batch.old_values = gae.old_values;
+    // RLlib standardises the whole train batch once, before the epochs.
+    batch.advantages = advantage_norm_ == AdvantageNorm::kBatch ? standardize_batch(gae.advantages)
+                                                                : gae.advantages;
+    torch::NoGradGuard no_grad;
+    const Distribution old = distribution(batch.obs);
+    batch.old_log_prob = gaussian_log_prob(old.mean, old.log_std, batch.actions);
+    if (penalty_) batch.old_mean = old.mean, batch.old_log_std = old.log_std.clone();
+    return batch;
+}
+
+PpoAgent::MinibatchStats PpoAgent::minibatch_step(const UpdateBatch& batch,
+                                                  const torch::Tensor& idx, double kl_coeff) {
+    MinibatchStats stats;
+    const torch::Tensor mb_obs = batch.obs.index({idx});
+    const Distribution pi = distribution(mb_obs);
+    const torch::Tensor& mean = pi.mean;
+    torch::Tensor log_prob = gaussian_log_prob(mean, pi.log_std, batch.actions.index({idx}));
+    torch::Tensor log_ratio = log_prob - batch.old_log_prob.index({idx});
+    stats.approx_kl = approx_kl(log_ratio.detach()).item<double>();
+    torch::Tensor adv = batch.advantages.index({idx});
+    if (advantage_norm_ == AdvantageNorm::kMinibatch) adv = standardize_minibatch(adv);
+    torch::Tensor ratio = torch::exp(log_ratio);
+    torch::Tensor policy_loss = clipped_policy_loss(ratio, adv, options_.clip());
+    torch::Tensor value_loss =
+        clipped_value_loss(value_->forward(mb_obs).squeeze(1), batch.old_values.index({idx}),
+                           batch.returns.index({idx}), options_.vf_clip());
+    // The same for every state with a free log-std, else averaged over the minibatch.
+    torch::Tensor entropy =
+        per_state_std() ? gaussian_entropy(pi.log_std).mean() : gaussian_entropy(log_std_);
+    torch::Tensor loss =
+        policy_loss + options_.vf_coef() * value_loss - options_.ent_coef() * entropy;
+    if (penalty_) {
+        // RLlib's penalty: the closed-form KL of the rollout policy to the current one, averaged
+        // over the minibatch (its clipped surrogate stays as well).
+        const torch::Tensor old_ls =
+            per_state_std() ? batch.old_log_std.index({idx}) : batch.old_log_std;
+        torch::Tensor kl =
+            gaussian_kl(batch.old_mean.index({idx}), old_ls, mean, pi.log_std).mean();
+        loss = loss + kl_coeff * kl;
+        stats.kl = kl.item<double>();
+    }
+    optimizer_->zero_grad();
+    loss.backward();
+    // Before clipping: a non-finite gradient shows here by name (docs/training.md).
+    stats.grad_norm = gradient_norm(optimizer_->param_groups()[0].params()).item<double>();
+    if (options_.max_grad_norm() > 0) {
+        torch::nn::utils::clip_grad_norm_(optimizer_->param_groups()[0].params(),
+                                          options_.max_grad_norm());
+    }
+    optimizer_->step();
+
+    stats.policy_loss = policy_loss.item<double>();
+    stats.value_loss = value_loss.item<double>();
+    stats.clip_fraction =
+        ((ratio.detach() - 1.0).abs() > options_.clip()).to(torch::kFloat32).mean().item<double>();
+    stats.mean_abs = mean.detach().abs().mean().item<double>();
+    return stats;
+}
+
 Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
     const int64_t B = rollout_rows() * num_envs();
-    const torch::Tensor obs = rollout.field("obs").reshape({B, obs_dim()});
-    const torch::Tensor actions = rollout.field("action").reshape({B, act_dim()});
-    const Advantages gae = advantages(rollout);
-    const torch::Tensor &returns = gae.returns, &old_values = gae.old_values;
-    // RLlib standardises the whole train batch once, before the epochs.
-    const torch::Tensor advantages = advantage_norm_ == AdvantageNorm::kBatch
-                                         ? standardize_batch(gae.advantages)
-                                         : gae.advantages;
-    // The rollout policy: its log-densities for the ratios and, in penalty mode, its Gaussian for
-    // KL(old || new) (a copy: the free log-std is updated in place).
-    torch::Tensor old_log_prob, old_mean, old_log_std;
-    {
-        torch::NoGradGuard no_grad;
-        const Distribution old = distribution(obs);
-        old_log_prob = gaussian_log_prob(old.mean, old.log_std, actions);
-        if (penalty_) old_mean = old.mean, old_log_std = old.log_std.clone();
-    }
+    const UpdateBatch batch = update_batch(rollout);
     const double kl_coeff = kl_coeff_;  // this update's coefficient (adapted after it)
 
-    double policy_loss_sum = 0, value_loss_sum = 0, clip_frac_sum = 0, mean_abs_sum = 0,
-           grad_norm_sum = 0, last_kl = 0, epoch_kl_sum = 0;
+    MinibatchStats sum;
+    double last_kl = 0, epoch_kl_sum = 0;
     int64_t minibatches = 0, epoch_minibatches = 0;
     bool stopped = false;
     for (int64_t epoch = 0; epoch < options_.epochs() && !stopped; ++epoch) {
@@ -268,52 +335,12 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
             check_stop_now();  // a stop that cannot wait ends a long update here
             const torch::Tensor idx =
                 perm.narrow(0, start, std::min(options_.batch_size(), B - start));
-            const torch::Tensor mb_obs = obs.index({idx});
-            const Distribution pi = distribution(mb_obs);
-            const torch::Tensor& mean = pi.mean;
-            torch::Tensor log_prob = gaussian_log_prob(mean, pi.log_std, actions.index({idx}));
-            torch::Tensor log_ratio = log_prob - old_log_prob.index({idx});
-            last_kl = approx_kl(log_ratio.detach()).item<double>();
-            torch::Tensor adv = advantages.index({idx});
-            if (advantage_norm_ == AdvantageNorm::kMinibatch) adv = standardize_minibatch(adv);
-            torch::Tensor ratio = torch::exp(log_ratio);
-            torch::Tensor policy_loss = clipped_policy_loss(ratio, adv, options_.clip());
-            torch::Tensor value_loss =
-                clipped_value_loss(value_->forward(mb_obs).squeeze(1), old_values.index({idx}),
-                                   returns.index({idx}), options_.vf_clip());
-            // The same for every state with a free log-std, else averaged over the minibatch.
-            torch::Tensor entropy =
-                per_state_std() ? gaussian_entropy(pi.log_std).mean() : gaussian_entropy(log_std_);
-            torch::Tensor loss =
-                policy_loss + options_.vf_coef() * value_loss - options_.ent_coef() * entropy;
-            if (penalty_) {
-                // RLlib's penalty: the closed-form KL of the rollout policy to the current one,
-                // averaged over the minibatch (its clipped surrogate stays as well).
-                const torch::Tensor old_ls =
-                    per_state_std() ? old_log_std.index({idx}) : old_log_std;
-                torch::Tensor kl =
-                    gaussian_kl(old_mean.index({idx}), old_ls, mean, pi.log_std).mean();
-                loss = loss + kl_coeff * kl;
-                epoch_kl_sum += kl.item<double>();
-                ++epoch_minibatches;
-            }
-            optimizer_->zero_grad();
-            loss.backward();
-            // Before clipping: a non-finite gradient shows here by name (docs/training.md).
-            grad_norm_sum += gradient_norm(optimizer_->param_groups()[0].params()).item<double>();
-            if (options_.max_grad_norm() > 0) {
-                torch::nn::utils::clip_grad_norm_(optimizer_->param_groups()[0].params(),
-                                                  options_.max_grad_norm());
-            }
-            optimizer_->step();
-
-            policy_loss_sum += policy_loss.item<double>();
-            value_loss_sum += value_loss.item<double>();
-            clip_frac_sum += ((ratio.detach() - 1.0).abs() > options_.clip())
-                                 .to(torch::kFloat32)
-                                 .mean()
-                                 .item<double>();
-            mean_abs_sum += mean.detach().abs().mean().item<double>();
+            const MinibatchStats mb = minibatch_step(batch, idx, kl_coeff);
+            last_kl = mb.approx_kl;
+            if (penalty_) epoch_kl_sum += mb.kl, ++epoch_minibatches;
+            sum.policy_loss += mb.policy_loss, sum.value_loss += mb.value_loss;
+            sum.clip_fraction += mb.clip_fraction, sum.mean_abs += mb.mean_abs;
+            sum.grad_norm += mb.grad_norm;
             ++minibatches;
         }
         // Early stop (the appendix's target KL), checked after each whole epoch as CleanRL does:
@@ -324,10 +351,10 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
     }
 
     const double n = std::max<int64_t>(minibatches, 1);
-    const double var_returns = returns.var().item<double>();
+    const double var_returns = batch.returns.var().item<double>();
     Metrics m;
-    m.add("loss/policy", policy_loss_sum / n);
-    m.add("loss/value", value_loss_sum / n);
+    m.add("loss/policy", sum.policy_loss / n);
+    m.add("loss/value", sum.value_loss / n);
     m.add("train/approx_kl", last_kl);
     if (penalty_) {
         // RLlib measures the KL as the mean over the last epoch's minibatches (each before its
@@ -337,19 +364,21 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
         m.add("train/kl", kl);
         m.add("train/kl_coeff", kl_coeff);
     }
-    m.add("train/clip_fraction", clip_frac_sum / n);
+    m.add("train/clip_fraction", sum.clip_fraction / n);
     m.add("train/minibatches", static_cast<double>(minibatches));
     if (per_state_std()) {
         torch::NoGradGuard no_grad;
-        m.add("train/std_mean", torch::exp(distribution(obs).log_std).mean().item<double>());
+        m.add("train/std_mean", torch::exp(distribution(batch.obs).log_std).mean().item<double>());
     } else {
         m.add("train/std_mean", torch::exp(log_std_).mean().item<double>());
     }
     // Mean |A(s)| over the minibatches: above 1 the env's clipping hides the policy's drift.
-    m.add("train/policy_mean_abs", mean_abs_sum / n);
-    m.add("grad/total_norm", grad_norm_sum / n);  // one optimiser over policy and value
+    m.add("train/policy_mean_abs", sum.mean_abs / n);
+    m.add("grad/total_norm", sum.grad_norm / n);  // one optimiser over policy and value
     m.add("train/explained_variance",
-          var_returns > 0 ? 1.0 - (returns - old_values).var().item<double>() / var_returns : 0.0);
+          var_returns > 0
+              ? 1.0 - (batch.returns - batch.old_values).var().item<double>() / var_returns
+              : 0.0);
     return m;
 }
 

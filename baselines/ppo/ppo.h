@@ -182,6 +182,12 @@ class PpoAgent : public OnPolicyAgent {
     torch::Tensor select_action(const torch::Tensor& obs, const torch::Tensor& episode_start,
                                 ActMode mode) override;
     Metrics learn_from_rollout(const ReplayStorage& rollout) override;
+    struct UpdateBatch;     // the rollout as the epochs read it
+    struct MinibatchStats;  // one minibatch's losses and diagnostics
+    UpdateBatch update_batch(const ReplayStorage& rollout);
+    // One clipped-surrogate step on the rows idx of the batch (docs/baselines.md#ppo).
+    MinibatchStats minibatch_step(const UpdateBatch& batch, const torch::Tensor& idx,
+                                  double kl_coeff);
     void learner_state(StateArchive& state) override;
 
     PpoOptions options_;

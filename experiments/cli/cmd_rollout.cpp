@@ -93,14 +93,46 @@ LoadedRun load_policy_run(const RolloutArgs& args) {
     return run;
 }
 
-// --policy RUN_DIR --noise gsde: the run's own gSDE exploration. Its exploring state (the acting
-// matrices and their redraw clock) lives in the agent, which explores only with the env count it
-// was built for: the run's envs step side by side and every step is observed (stored, never
-// learned from; normalisation statistics move as in training; nothing is saved). Rows are the
-// episodes in the order they end; seed is the ending env's reset seed (--seed + env index). The
-// summary line adds the exploration's rms, explored minus deterministic action, for a white
-// noise of the same scale (--noise white --noise-std RMS).
-void explore_with_run(const RolloutArgs& args, LoadedRun& run) {
+// The rollout's output: one CSV row per episode (the smoothness columns with the training
+// default cutoff, docs/training.md#smoothness), kept until the end so --out is written atomically,
+// and the summary of the returns.
+class EpisodeTable {
+  public:
+    void add(int64_t seed, double ret, int64_t length, const SmoothnessStats& smooth) {
+        csv_ += std::to_string(rows_) + "," + std::to_string(seed) + "," + format_double(ret) +
+                "," + std::to_string(length) + "," + format_double(smooth.msd) + "," +
+                format_double(smooth.hf_power_share) + "," + format_double(smooth.mean_freq_hz) +
+                "\n";
+        sum_ += ret, sum2_ += ret * ret, length_sum_ += static_cast<double>(length);
+        ++rows_;
+    }
+    int64_t rows() const { return rows_; }
+    // --out FILE, or stdout without it.
+    void write(const std::string& out) const {
+        if (out.empty())
+            std::fputs(csv_.c_str(), stdout);
+        else
+            write_file_atomic(out, csv_);
+    }
+    // "N episodes, return MEAN ± SD, length MEAN".
+    std::string summary() const {
+        const double n = static_cast<double>(rows_), mean = sum_ / n;
+        char line[160];
+        std::snprintf(line, sizeof line, "%lld episodes, return %.3f ± %.3f, length %.1f",
+                      static_cast<long long>(rows_), mean,
+                      std::sqrt(std::max(0.0, sum2_ / n - mean * mean)), length_sum_ / n);
+        return line;
+    }
+
+  private:
+    std::string csv_ =
+        "episode,seed,return,length,action_msd,action_hf_power,action_mean_freq_hz\n";
+    double sum_ = 0, sum2_ = 0, length_sum_ = 0;
+    int64_t rows_ = 0;
+};
+
+// --policy RUN_DIR --noise gsde is only the run's own gSDE, unchanged and unfilmed.
+void check_gsde_exploration(const RolloutArgs& args) {
     const std::string trained = read_config_file(args.policy + "/config.ini").value("noise");
     if (trained != "gsde") {
         throw std::invalid_argument("--noise gsde: the run in '" + args.policy +
@@ -118,16 +150,26 @@ void explore_with_run(const RolloutArgs& args, LoadedRun& run) {
             "--record with --noise gsde: a run's gSDE exploration runs its envs side by side and "
             "is not filmed (film its deterministic policy without --noise)");
     }
+}
+
+// --policy RUN_DIR --noise gsde: the run's own gSDE exploration. Its exploring state (the acting
+// matrices and their redraw clock) lives in the agent, which explores only with the env count it
+// was built for: the run's envs step side by side and every step is observed (stored, never
+// learned from; normalisation statistics move as in training; nothing is saved). Rows are the
+// episodes in the order they end; seed is the ending env's reset seed (--seed + env index). The
+// summary line adds the exploration's rms, explored minus deterministic action, for a white
+// noise of the same scale (--noise white --noise-std RMS).
+void explore_with_run(const RolloutArgs& args, LoadedRun& run) {
+    check_gsde_exploration(args);
     const int n = static_cast<int>(run.options.num_envs());
     auto env = make_vec_env(run.env, run.env_options, n, 1);
     env->reset(static_cast<uint64_t>(args.seed));
     const EnvSpec& spec = env->spec();
     const int d = spec.act_dim;
     std::vector<std::vector<float>> actions(n);
-    std::string csv = "episode,seed,return,length,action_msd,action_hf_power,action_mean_freq_hz\n";
-    double sum = 0, sum2 = 0, len_sum = 0, squares = 0, count = 0;
-    int64_t rows = 0;
-    while (rows < args.episodes) {
+    EpisodeTable table;
+    double squares = 0, count = 0;
+    while (table.rows() < args.episodes) {
         const torch::Tensor obs = env->obs().clone(), start = env->episode_start().clone();
         const torch::Tensor a = run.agent->act(obs, start, ActMode::kExplore).clone().contiguous();
         const torch::Tensor mean = run.agent->act(obs, start, ActMode::kDeterministic);
@@ -138,35 +180,118 @@ void explore_with_run(const RolloutArgs& args, LoadedRun& run) {
             actions[i].insert(actions[i].end(), ap + i * d, ap + (i + 1) * d);
         const StepBatch& batch = env->step(a);
         run.agent->observe(batch);
-        for (int i = 0; i < n && rows < args.episodes; ++i) {
+        for (int i = 0; i < n && table.rows() < args.episodes; ++i) {
             if (!batch.terminated[i].item<bool>() && !batch.truncated[i].item<bool>()) continue;
-            const SmoothnessStats smooth =
-                action_smoothness(actions[i], d, spec.control_dt, kDefaultSmoothnessCutoffHz);
-            const double ret = batch.episode_return[i].item<double>();
-            const int64_t len = batch.episode_length[i].item<int64_t>();
-            csv += std::to_string(rows) + "," + std::to_string(args.seed + i) + "," +
-                   format_double(ret) + "," + std::to_string(len) + "," +
-                   format_double(smooth.msd) + "," + format_double(smooth.hf_power_share) + "," +
-                   format_double(smooth.mean_freq_hz) + "\n";
-            sum += ret, sum2 += ret * ret, len_sum += static_cast<double>(len);
+            table.add(
+                args.seed + i, batch.episode_return[i].item<double>(),
+                batch.episode_length[i].item<int64_t>(),
+                action_smoothness(actions[i], d, spec.control_dt, kDefaultSmoothnessCutoffHz));
             actions[i].clear();
-            ++rows;
         }
     }
-    if (args.out.empty())
-        std::fputs(csv.c_str(), stdout);
-    else
-        write_file_atomic(args.out, csv);
-    const double episodes = static_cast<double>(args.episodes), mean = sum / episodes;
-    std::fprintf(stderr,
-                 "%s %s + its gSDE: %lld episodes, return %.3f ± %.3f, length %.1f, exploration "
-                 "rms %.6g\n",
-                 spec.name.c_str(), args.policy.c_str(), static_cast<long long>(args.episodes),
-                 mean, std::sqrt(std::max(0.0, sum2 / episodes - mean * mean)), len_sum / episodes,
-                 std::sqrt(squares / count));
+    table.write(args.out);
+    std::fprintf(stderr, "%s %s + its gSDE: %s, exploration rms %.6g\n", spec.name.c_str(),
+                 args.policy.c_str(), table.summary().c_str(), std::sqrt(squares / count));
 }
 
-void run_rollout(const RolloutArgs& args) {
+// Normalised actions in [-1, 1] onto the env's bounds, as the VecEnv maps them, so a rollout's
+// returns are those of a VecEnv rollout.
+class ActionMap {
+  public:
+    explicit ActionMap(const EnvSpec& spec) : scale_(spec.act_dim), offset_(spec.act_dim) {
+        for (int j = 0; j < spec.act_dim; ++j) {
+            const double lo = spec.action_low[j], hi = spec.action_high[j];
+            if (!std::isfinite(lo) || !std::isfinite(hi) || hi <= lo) {
+                throw std::invalid_argument("env " + spec.name + " has an unbounded action space");
+            }
+            scale_[j] = 0.5 * (hi - lo);
+            offset_[j] = 0.5 * (hi + lo);
+        }
+    }
+    void apply(const std::vector<float>& action, std::vector<double>& env_action) const {
+        for (size_t j = 0; j < action.size(); ++j)
+            env_action[j] = offset_[j] + scale_[j] * static_cast<double>(action[j]);
+    }
+
+  private:
+    std::vector<double> scale_, offset_;
+};
+
+// What acts at each step: the run's deterministic policy (its normalisation, frozen, included)
+// or the fixed policy, plus the exploration noise in normalised units from its own seeded stream.
+class RolloutActor {
+  public:
+    RolloutActor(const RolloutArgs& args, const FixedPolicy& policy, LoadedRun* run,
+                 const EnvSpec& spec)
+        : policy_(policy),
+          run_(run),
+          obs_dim_(spec.obs_dim),
+          rng_(static_cast<uint64_t>(args.seed)) {
+        if (args.noisy) {
+            args.noise.validate();
+            noise_ = make_noise(
+                args.noise, 1, spec.act_dim, spec.control_dt, spec.max_episode_steps,
+                make_generator(static_cast<uint64_t>(args.seed), SeedStream::kExploration));
+        }
+    }
+    void act(std::vector<float>& obs, bool first_step, std::vector<float>& action) {
+        const torch::Tensor& start = first_step ? episode_start_ : mid_episode_;
+        torch::Tensor xi;
+        if (noise_) xi = noise_->sample(start).contiguous();
+        torch::Tensor run_action;
+        if (run_) {
+            const torch::Tensor o = torch::from_blob(obs.data(), {1, obs_dim_}).clone();
+            run_action = run_->agent->act(o, start, ActMode::kDeterministic)
+                             .to(torch::kFloat32)
+                             .contiguous();
+        }
+        for (size_t j = 0; j < action.size(); ++j) {
+            action[j] = run_                                   ? run_action.data_ptr<float>()[j]
+                        : policy_.kind == FixedPolicy::kRandom ? uniform_(rng_)
+                                                               : static_cast<float>(policy_.value);
+            if (noise_) action[j] += xi.data_ptr<float>()[j];
+        }
+    }
+
+  private:
+    FixedPolicy policy_;
+    LoadedRun* run_;
+    int64_t obs_dim_;
+    std::unique_ptr<NoiseProcess> noise_;
+    std::mt19937_64 rng_;
+    std::uniform_real_distribution<float> uniform_{-1.0f, 1.0f};
+    torch::Tensor episode_start_ = torch::ones({1}, torch::kBool);
+    torch::Tensor mid_episode_ = torch::zeros({1}, torch::kBool);
+};
+
+struct Episode {
+    double ret = 0.0;
+    int64_t length = 0;
+    std::vector<float> actions;  // [length x act_dim], normalised units
+};
+
+// One episode of one env stepped directly, from reset(seed) to its end, filmed when recording.
+Episode play_episode(Env& env, RolloutActor& actor, const ActionMap& map, uint64_t seed,
+                     render::Recorder* recorder) {
+    const EnvSpec& spec = env.spec();
+    std::vector<float> action(spec.act_dim), obs(spec.obs_dim);
+    std::vector<double> env_action(spec.act_dim);
+    Episode episode;
+    env.reset(seed, obs.data());
+    if (recorder) recorder->begin_episode(env);
+    for (;;) {
+        actor.act(obs, episode.length == 0, action);
+        map.apply(action, env_action);
+        episode.actions.insert(episode.actions.end(), action.begin(), action.end());
+        const StepOutcome out = env.step(env_action.data(), obs.data());
+        episode.ret += out.reward;
+        ++episode.length;
+        if (recorder) recorder->after_step(env, action.data(), out.reward);
+        if (out.terminated || out.truncated) return episode;
+    }
+}
+
+void check_rollout_args(const RolloutArgs& args) {
     if (args.episodes < 1) {
         throw std::invalid_argument("--episodes must be >= 1 (got " +
                                     std::to_string(args.episodes) + ")");
@@ -179,6 +304,10 @@ void run_rollout(const RolloutArgs& args) {
     require_memory(static_cast<double>(args.episodes) * kRowBytes,
                    "--episodes " + std::to_string(args.episodes) + ": the rollout's rows",
                    std::to_string(args.episodes) + " x " + format_bytes(kRowBytes));
+}
+
+void run_rollout(const RolloutArgs& args) {
+    check_rollout_args(args);
     const FixedPolicy policy = parse_policy(args.policy);
     EnvOptions options;
     options.time_scale = checked_time_scale(args.time_scale);
@@ -189,96 +318,27 @@ void run_rollout(const RolloutArgs& args) {
         if (args.noisy && args.noise.gsde()) return explore_with_run(args, *run);
         options = run->env_options;
     }
-    const std::string env_name = run ? run->env : args.env;
-    // One env stepped directly, with the VecEnv's action mapping (normalised [-1, 1] onto the
-    // env's bounds) and episode bookkeeping, so the returns are those of a VecEnv rollout.
-    std::unique_ptr<Env> env = env_registry().make(env_name, options);
+    std::unique_ptr<Env> env = env_registry().make(run ? run->env : args.env, options);
     const EnvSpec& spec = env->spec();
-    const int d = spec.act_dim;
-    std::vector<double> scale(d), offset(d), env_action(d);
-    for (int j = 0; j < d; ++j) {
-        const double lo = spec.action_low[j], hi = spec.action_high[j];
-        if (!std::isfinite(lo) || !std::isfinite(hi) || hi <= lo) {
-            throw std::invalid_argument("env " + spec.name + " has an unbounded action space");
-        }
-        scale[j] = 0.5 * (hi - lo);
-        offset[j] = 0.5 * (hi + lo);
-    }
-    // Exploration noise around the policy, in normalised units, from its own seeded stream.
-    std::unique_ptr<NoiseProcess> noise;
-    if (args.noisy) {
-        args.noise.validate();
-        noise =
-            make_noise(args.noise, 1, d, spec.control_dt, spec.max_episode_steps,
-                       make_generator(static_cast<uint64_t>(args.seed), SeedStream::kExploration));
-    }
-    const torch::Tensor episode_start = torch::ones({1}, torch::kBool);
-    const torch::Tensor mid_episode = torch::zeros({1}, torch::kBool);
+    const ActionMap map(spec);
+    RolloutActor actor(args, policy, run ? &*run : nullptr, spec);
     std::unique_ptr<render::Recorder> recorder;
     if (args.recording.wanted())
         recorder = make_recorder(args.recording, spec,
                                  spec.name + "  " + args.policy +
                                      (args.noisy ? " + " + args.noise.noise() + " noise" : ""));
-    std::mt19937_64 rng(static_cast<uint64_t>(args.seed));
-    std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
-    std::vector<float> action(d), obs(spec.obs_dim);
-
-    // The smoothness columns use the training default cutoff (docs/training.md#smoothness).
-    std::string csv = "episode,seed,return,length,action_msd,action_hf_power,action_mean_freq_hz\n";
-    std::vector<float> episode_actions;
-    double sum = 0, sum2 = 0, len_sum = 0;
+    EpisodeTable table;
     for (int64_t ep = 0; ep < args.episodes; ++ep) {
         const uint64_t seed = static_cast<uint64_t>(args.seed + ep);
-        env->reset(seed, obs.data());
-        if (recorder) recorder->begin_episode(*env);
-        double ret = 0.0;
-        long len = 0;
-        episode_actions.clear();
-        for (;;) {
-            torch::Tensor xi;
-            if (noise) xi = noise->sample(len == 0 ? episode_start : mid_episode).contiguous();
-            torch::Tensor run_action;
-            if (run) {  // the run's deterministic action (its normalisation, frozen, included)
-                const torch::Tensor o = torch::from_blob(obs.data(), {1, spec.obs_dim}).clone();
-                run_action =
-                    run->agent
-                        ->act(o, len == 0 ? episode_start : mid_episode, ActMode::kDeterministic)
-                        .to(torch::kFloat32)
-                        .contiguous();
-            }
-            for (int j = 0; j < d; ++j) {
-                action[j] = run ? run_action.data_ptr<float>()[j]
-                            : policy.kind == FixedPolicy::kRandom
-                                ? uniform(rng)
-                                : static_cast<float>(policy.value);
-                if (noise) action[j] += xi.data_ptr<float>()[j];
-                env_action[j] = offset[j] + scale[j] * static_cast<double>(action[j]);
-            }
-            episode_actions.insert(episode_actions.end(), action.begin(), action.end());
-            const StepOutcome out = env->step(env_action.data(), obs.data());
-            ret += out.reward;
-            ++len;
-            if (recorder) recorder->after_step(*env, action.data(), out.reward);
-            if (out.terminated || out.truncated) break;
-        }
-        const SmoothnessStats smooth =
-            action_smoothness(episode_actions, d, spec.control_dt, kDefaultSmoothnessCutoffHz);
-        csv += std::to_string(ep) + "," + std::to_string(seed) + "," + format_double(ret) + "," +
-               std::to_string(len) + "," + format_double(smooth.msd) + "," +
-               format_double(smooth.hf_power_share) + "," + format_double(smooth.mean_freq_hz) +
-               "\n";
-        sum += ret, sum2 += ret * ret, len_sum += len;
+        const Episode episode = play_episode(*env, actor, map, seed, recorder.get());
+        table.add(static_cast<int64_t>(seed), episode.ret, episode.length,
+                  action_smoothness(episode.actions, spec.act_dim, spec.control_dt,
+                                    kDefaultSmoothnessCutoffHz));
     }
     if (recorder) recorder->finish();
-    if (args.out.empty())
-        std::fputs(csv.c_str(), stdout);
-    else
-        write_file_atomic(args.out, csv);
-    const double n = static_cast<double>(args.episodes);
-    const double mean = sum / n;
-    std::fprintf(stderr, "%s %s: %lld episodes, return %.3f ± %.3f, length %.1f\n",
-                 spec.name.c_str(), args.policy.c_str(), static_cast<long long>(args.episodes),
-                 mean, std::sqrt(std::max(0.0, sum2 / n - mean * mean)), len_sum / n);
+    table.write(args.out);
+    std::fprintf(stderr, "%s %s: %s\n", spec.name.c_str(), args.policy.c_str(),
+                 table.summary().c_str());
     if (recorder) {
         std::fprintf(stderr, "recorded %ld frames (every %d steps, %.3f frames/s) to %s\n",
                      recorder->frames(), recorder->frame_skip(), recorder->frame_rate().value(),
