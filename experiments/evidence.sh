@@ -38,19 +38,7 @@ fi
 
 # ACERAC's seed-0 runs at 250k are committed already (experiments/results/reduced_scale, the same
 # arguments): they count as finished runs of this sweep.
-for variant in value noise-value; do
-    set_name=$([ "$variant" = value ] && echo defaults || echo noise-value)
-    for env in ${envs//,/ }; do
-        from=$root/experiments/results/reduced_scale/$variant/$env/acerac/seed0
-        to=$out/$set_name/$env/acerac/seed0
-        if [ -f "$from/results.csv" ] && [ ! -f "$to/DONE" ]; then
-            mkdir -p "$to"
-            cp "$from/config.ini" "$from/results.csv" "$to/"
-            echo "committed run" > "$to/DONE"
-        fi
-    done
-done
-
+layout_reduced_scale_runs "$root/experiments/results" "$out"
 adopt_committed_runs "$results" "$out"
 
 run=(--steps 250000 --eval-every 10000 --checkpoint-every 10000)

@@ -28,6 +28,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import marked_block  # noqa: E402  (the README's generated block)
 import published_rule  # noqa: E402  (the rule ours is read by, shared with scripts/plot)
 EVIDENCE = os.path.join(ROOT, "experiments", "results", "evidence")
 REDUCED = os.path.join(ROOT, "experiments", "results", "reduced_scale")
@@ -213,22 +214,6 @@ def ranking_table(budget):
     return "\n".join(lines)
 
 
-BEGIN, END = "<!-- evidence tables -->", "<!-- end evidence tables -->"
-
-
-def write_block(path, tables):
-    """The file with its marked block replaced by the tables; atomic (a temporary file renamed)."""
-    text = open(path).read()
-    if BEGIN not in text or END not in text:
-        sys.exit(f"error: {path} has no '{BEGIN}' ... '{END}' block")
-    head, rest = text.split(BEGIN, 1)
-    tail = rest.split(END, 1)[1]
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(f"{head}{BEGIN}\n{tables}\n{END}{tail}")
-    os.replace(tmp, path)
-
-
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--budget", type=float, default=250000)
@@ -237,7 +222,10 @@ def main():
     tables = "\n\n".join([table(env, args.budget) for env in ENVS] +
                            [ranking_table(args.budget), ppo_3m_table()])
     if args.write:
-        write_block(args.write, tables)
+        try:
+            marked_block.write_block(args.write, "evidence tables", tables)
+        except marked_block.MissingBlock as e:
+            sys.exit(f"error: {e}")
         print(f"wrote the tables into {args.write}")
     else:
         print(tables)

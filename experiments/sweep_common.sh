@@ -1,7 +1,10 @@
-# What the experiment scripts (evidence.sh, zoo.sh) share: their command line (--bin PATH,
-# --collect) and the copying of finished runs into experiments/results. Source it after setting
-# `root`; it defines `sweep` (scripts/sweep at low priority, one run per core) and `collect_only`.
+# What the experiment scripts (evidence.sh, zoo.sh, noise.sh) share: their command line (--bin
+# PATH, --collect) and the copying of finished runs into experiments/results. Source it after
+# setting `root`; it defines `sweep` (scripts/sweep at low priority, one run per core),
+# `bin_args` (--bin PATH when given, for scripts that call scripts/sweep through another script)
+# and `collect_only`.
 sweep=(nice -n 19 "$root/scripts/sweep" -j 2 --threads-per-run 1)
+bin_args=()
 collect_only=0
 
 # parse_experiment_args SCRIPT_NAME ARGS...: --bin PATH (another acerac binary), --collect (only
@@ -13,7 +16,8 @@ parse_experiment_args() {
         case "$1" in
             --bin)
                 [ $# -ge 2 ] || { echo "$name: --bin needs a path" >&2; exit 2; }
-                sweep+=(--bin "$2")
+                bin_args=(--bin "$2")
+                sweep+=("${bin_args[@]}")
                 shift 2
                 ;;
             --collect) collect_only=1; shift ;;
@@ -49,4 +53,24 @@ adopt_committed_runs() {
         cp "$run/config.ini" "$run/results.csv" "$out/$rel/"
         echo "committed run" > "$out/$rel/DONE"
     done < <(find "$results" -name results.csv 2> /dev/null | sort)
+}
+
+# layout_reduced_scale_runs RESULTS OUT: ACERAC's committed 250k runs of
+# RESULTS/reduced_scale/<critic>/<env>/acerac/seed<N> (the same arguments as evidence.sh's)
+# placed as evidence.sh's sweep in OUT holds them (value critic -> defaults/, noise-value ->
+# noise-value/), each marked as a committed run; a run OUT has finished already is kept.
+layout_reduced_scale_runs() {
+    local results=$1 out=$2 variant set_name from rel to
+    for variant in value noise-value; do
+        set_name=$([ "$variant" = value ] && echo defaults || echo noise-value)
+        for from in "$results/reduced_scale/$variant"/*/acerac/seed*; do
+            [ -f "$from/results.csv" ] || continue
+            rel=${from#"$results/reduced_scale/$variant/"}
+            to=$out/$set_name/$rel
+            [ -f "$to/DONE" ] && continue
+            mkdir -p "$to"
+            cp "$from/config.ini" "$from/results.csv" "$to/"
+            echo "committed run" > "$to/DONE"
+        done
+    done
 }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # experiments/sweep_common.sh: committed runs count as finished on a fresh machine (adopted with a
 # "committed run" DONE file, never overwriting a sweep's own finished run), collect_runs copies
-# only the sweep's own finished runs, and bad arguments are one line with exit 2.
+# only the sweep's own finished runs, ACERAC's reduced-scale runs are laid out under the evidence
+# sweep's folder names, --bin reaches bin_args, and bad arguments are one line with exit 2.
 set -uo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 # shellcheck source=experiments/sweep_common.sh
@@ -37,6 +38,25 @@ collect_runs "$out" "$results"
 check "the sweep's finished run is collected" 'grep -q new "$results/rllib/Ant/sac/seed0/results.csv"'
 check "an unfinished run is not collected" '[ ! -e "$results/rllib/Hopper/ppo/seed1" ]'
 check "adopted runs are not copied back" '[ "$(find "$results" -name DONE | wc -l)" -eq 0 ]'
+
+# ACERAC's reduced-scale runs: value critic -> defaults/, noise-value -> noise-value/, every seed.
+reduced=$tmp/reduced_results layout=$tmp/layout
+for run in value/Ant/acerac/seed0 noise-value/Hopper/acerac/seed2; do
+    mkdir -p "$reduced/reduced_scale/$run"
+    printf 'algo = acerac\n' > "$reduced/reduced_scale/$run/config.ini"
+    echo "$run" > "$reduced/reduced_scale/$run/results.csv"
+done
+mkdir -p "$layout/defaults/Ant/acerac/seed0"
+echo "finished" > "$layout/defaults/Ant/acerac/seed0/DONE"
+layout_reduced_scale_runs "$reduced" "$layout"
+check "noise-value run laid out under noise-value/, marked committed"     'grep -q "noise-value/Hopper/acerac/seed2" "$layout/noise-value/Hopper/acerac/seed2/results.csv" && grep -q "committed run" "$layout/noise-value/Hopper/acerac/seed2/DONE"'
+check "a finished run of the sweep is kept"     'grep -q "^finished" "$layout/defaults/Ant/acerac/seed0/DONE" && [ ! -e "$layout/defaults/Ant/acerac/seed0/results.csv" ]'
+check "only the two critics' folders" '[ "$(ls "$layout" | tr "\n" " ")" = "defaults noise-value " ]'
+
+(parse_experiment_args noise.sh --bin /x/acerac && [ "${bin_args[*]}" = "--bin /x/acerac" ] \
+    && [ "${sweep[*]: -2}" = "--bin /x/acerac" ]) > /dev/null
+bin_rc=$?
+check "--bin reaches bin_args and the sweep" '[ $bin_rc -eq 0 ]'
 
 err=$( (parse_experiment_args evidence.sh --bogus) 2>&1; echo "exit=$?")
 check "unknown argument refused in one line" \
