@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """scripts/compare_noise --table-only on a fake comparison folder with known results.csv: each
 (env, K, variant) row averages the last evaluation of its seeds, reports the shortest budget
-reached, skips variants with no runs; a bad variant or budget exits 2 with one line."""
+reached, skips variants with no runs; --write puts the table into a file's marked block and
+leaves the rest; --learning-starts reaches the off-policy runs only (a fake acerac binary
+records its arguments); a bad variant, budget or --write file exits 2 with one line; and
+docs/noise.md's recorded table is the one the committed runs (experiments/results/noise) give."""
 import csv
 import os
 import subprocess
@@ -58,6 +61,47 @@ with tempfile.TemporaryDirectory() as out:
         lines = [l for l in res.stderr.splitlines() if l.strip()]
         check(res.returncode == 2 and len(lines) == 1 and needle in lines[0],
               f"{' '.join(args)}: exit 2, one line naming {needle} ({res.stderr.strip()})")
+
+    # --write: the block between the markers is the printed table, the text around it stays.
+    doc = os.path.join(out, "doc.md")
+    with open(doc, "w") as f:
+        f.write("before\n<!-- noise comparison -->\nold\n<!-- end noise comparison -->\nafter\n")
+    res = subprocess.run([SCRIPT, "--table-only", "--out", out, "--envs", "Hopper",
+                          "--time-scales", "1,3", "--write", doc], capture_output=True, text=True)
+    text = open(doc).read()
+    check(res.returncode == 0 and text.startswith("before\n<!-- noise comparison -->\n")
+          and text.endswith("\n<!-- end noise comparison -->\nafter\n") and "old" not in text
+          and res.stdout.strip() in text, f"--write replaces the block only ({res.stderr.strip()})")
+    with open(doc, "w") as f:
+        f.write("no markers\n")
+    res = subprocess.run([SCRIPT, "--table-only", "--out", out, "--write", doc],
+                         capture_output=True, text=True)
+    lines = [l for l in res.stderr.splitlines() if l.strip()]
+    check(res.returncode == 2 and len(lines) == 1 and "noise comparison" in lines[0]
+          and open(doc).read() == "no markers\n",
+          f"--write to a file without the block: exit 2, one line, file unchanged ({lines})")
+
+    # --learning-starts: given to SAC's runs, not to PPO's (which has no such option).
+    fake = os.path.join(out, "fake_acerac")
+    calls = os.path.join(out, "calls.txt")
+    with open(fake, "w") as f:
+        f.write(f"#!/bin/sh\necho \"$*\" >> {calls}\n")
+    os.chmod(fake, 0o755)
+    res = subprocess.run([SCRIPT, "--out", os.path.join(out, "fake"), "--variants",
+                          "sac_white,ppo_white", "--envs", "Hopper", "--time-scales", "1",
+                          "--steps", "30", "--evals", "3", "--learning-starts", "7", "-j", "1",
+                          "--bin", fake], capture_output=True, text=True)
+    seen = open(calls).read().splitlines() if os.path.exists(calls) else []
+    sac = [c for c in seen if "--algo sac" in c]
+    ppo = [c for c in seen if "--algo ppo" in c]
+    check(res.returncode == 0 and sac and ppo and all("--learning-starts 7" in c for c in sac)
+          and not any("--learning-starts" in c for c in ppo),
+          f"--learning-starts reaches SAC only ({res.stderr.strip()[-200:]}; {seen})")
+    res = subprocess.run([SCRIPT, "--out", out, "--learning-starts", "-1"], capture_output=True,
+                         text=True)
+    lines = [l for l in res.stderr.splitlines() if l.strip()]
+    check(res.returncode == 2 and len(lines) == 1 and "--learning-starts" in lines[0],
+          f"--learning-starts -1: exit 2, one line ({lines})")
 
 print(f"{fails} failure(s)")
 sys.exit(1 if fails else 0)
