@@ -19,20 +19,16 @@ none falls on it).
       # "<!-- end evidence tables -->" lines with the tables (a test checks that it is current)
 """
 import argparse
-import csv
-import glob
-import math
 import os
-import re
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+import comparison  # the cells every results table shares (experiments/comparison.py)
+
+ROOT = comparison.ROOT
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import marked_block  # noqa: E402  (the README's generated block)
-import published_rule  # noqa: E402  (the rule ours is read by, shared with scripts/plot)
 EVIDENCE = os.path.join(ROOT, "experiments", "results", "evidence")
 REDUCED = os.path.join(ROOT, "experiments", "results", "reduced_scale")
-PUBLISHED = os.path.join(ROOT, "experiments", "published")
 ENVS = ["Ant", "HalfCheetah", "Hopper", "Walker2D"]
 # (row label, evidence set, algo, the committed seed-0 folder it may fall back on, published file,
 #  published algo, note when the published variant differs from ours)
@@ -48,16 +44,9 @@ ROWS = [
 ]
 
 
-def evaluations(path):
-    with open(path) as f:
-        return [(float(r["time_step"]), float(r["eval_return_mean"])) for r in csv.DictReader(f)]
-
-
 def seed_runs(set_name, env, algo, reduced):
     """{seed: results.csv path}: the evidence set's runs, and the reduced-scale seed 0."""
-    runs = {}
-    for path in glob.glob(os.path.join(EVIDENCE, set_name, env, algo, "seed*", "results.csv")):
-        runs[int(re.search(r"seed(\d+)", path).group(1))] = path
+    runs = comparison.seed_runs(os.path.join(EVIDENCE, set_name, env, algo))
     if reduced:
         path = os.path.join(REDUCED, reduced, env, algo, "seed0", "results.csv")
         if 0 not in runs and os.path.isfile(path):
@@ -65,70 +54,12 @@ def seed_runs(set_name, env, algo, reduced):
     return runs
 
 
-def published_row(file, algo, env, budget):
-    if file is None:
-        return None
-    with open(os.path.join(PUBLISHED, file + ".csv")) as f:
-        for r in csv.DictReader(f):
-            if (r["env"], r["algo"], r["time_scale"], float(r["budget_steps"])) == \
-                    (env, algo, "1", budget):
-                return r
-    return None
-
-
-def bad_input(message):
-    print(f"evidence_tables.py: {message}", file=sys.stderr)
-    sys.exit(2)
-
-
-def value_at(evals, budget, protocol):
-    """Our return at `budget` as the published protocol took it; None before the budget. A
-    protocol whose window the rule cannot read stops the tables with one line, not a guess."""
-    try:
-        return published_rule.our_value(protocol, budget, evals)
-    except published_rule.ProtocolError as e:
-        bad_input(str(e))
-
-
-def mean_sd(values):
-    m = sum(values) / len(values)
-    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1)) if len(values) > 1 else 0
-    return m, sd
-
-
 def cells(env, budget, row):
     """One row's cells at `budget`: ours (mean ± sd, seeds), each seed, published, ratio, mark."""
     label, set_name, algo, reduced, file, pub_algo, note = row
-    pub = published_row(file, pub_algo, env, budget)
-    protocol = pub["protocol"] if pub else ""
-    per_seed = {}
-    for seed, path in sorted(seed_runs(set_name, env, algo, reduced).items()):
-        v = value_at(evaluations(path), budget, protocol)
-        if v is not None:
-            per_seed[seed] = v
-    if not per_seed:
-        ours, seeds = "not run yet", ""
-    else:
-        m, sd = mean_sd(list(per_seed.values()))
-        # One seed has no sample sd: none is shown rather than a spread of 0.
-        spread = f" ± {sd:.0f}" if len(per_seed) > 1 else ""
-        ours = f"{m:.0f}{spread} ({len(per_seed)})"
-        seeds = ", ".join(f"{v:.0f}" for v in per_seed.values())
-    if pub:
-        pm, ps = float(pub["return_mean"]), float(pub["return_spread"])
-        published = f"{pm:.0f} ± {ps:.0f} ({pub['seeds']})"
-    else:
-        published = "—"
-    ratio, mark = "", note
-    if pub and per_seed:
-        ratio = f"{m / pm:.2f}" if pm > 0 else "n/a"
-        outside = abs(m - pm) > 2 * ps
-        why = EXPLAINED.get((env, label))
-        if why and not outside:
-            bad_input(f"EXPLAINED has {env} / {label}, which is inside the published ± 2 sd")
-        if outside:
-            mark = "outside ± 2 sd" + (f": {why}" if why else "") + (f"; {note}" if note else "")
-    return [ours, seeds, published, ratio, mark]
+    pub = comparison.published_row(file, pub_algo, env, budget)
+    per_seed = comparison.seed_values(seed_runs(set_name, env, algo, reduced), budget, pub)
+    return comparison.cells(per_seed, pub, f"{env} / {label}", EXPLAINED.get((env, label)), note)
 
 
 def table(env, budget):
@@ -172,11 +103,10 @@ PAPER_FIGURE = {"Ant": "ACERAC > ACER ≈ SAC > PPO", "HalfCheetah": "ACERAC ≳
                 "Hopper": "ACERAC ≈ ACER > PPO > SAC", "Walker2D": "PPO > ACERAC ≈ SAC > ACER"}
 
 
-def ours_mean(set_name, env, algo, reduced, budget, protocol):
-    values = [value_at(evaluations(path), budget, protocol)
-              for path in seed_runs(set_name, env, algo, reduced).values()]
-    values = [v for v in values if v is not None]
-    return (mean_sd(values)[0], len(values)) if values else (None, 0)
+def ours_mean(set_name, env, algo, reduced, budget, pub):
+    values = list(comparison.seed_values(seed_runs(set_name, env, algo, reduced), budget,
+                                         pub).values())
+    return (comparison.mean_sd(values)[0], len(values)) if values else (None, 0)
 
 
 def ranked(scores):
@@ -198,14 +128,14 @@ def ranking_table(budget):
         ours, published = {}, {budget: {}, PAPER_BUDGET: {}}
         for _, set_name, algo, reduced, file, pub_algo, note in ROWS:
             name = SHORT[f"{set_name}/{algo}"]
-            pub = published_row(file, pub_algo, env, budget)
-            m, n = ours_mean(set_name, env, algo, reduced, budget, pub["protocol"] if pub else "")
+            pub = comparison.published_row(file, pub_algo, env, budget)
+            m, n = ours_mean(set_name, env, algo, reduced, budget, pub)
             if m is not None:
                 ours[f"{name} ({n})"] = m
             if note:  # the published row is another variant's: it is ranked under that name
                 continue
             for b in published:
-                row = published_row(file, pub_algo, env, b)
+                row = comparison.published_row(file, pub_algo, env, b)
                 if row:
                     published[b][name] = float(row["return_mean"])
         cells = [ranked(ours) or "no run yet", ranked(published[budget]) or "—",
@@ -219,8 +149,12 @@ def main():
     p.add_argument("--budget", type=float, default=250000)
     p.add_argument("--write", metavar="FILE", help="update FILE's evidence-tables block")
     args = p.parse_args()
-    tables = "\n\n".join([table(env, args.budget) for env in ENVS] +
-                           [ranking_table(args.budget), ppo_3m_table()])
+    try:
+        tables = "\n\n".join([table(env, args.budget) for env in ENVS] +
+                               [ranking_table(args.budget), ppo_3m_table()])
+    except comparison.TableError as e:
+        print(f"evidence_tables.py: {e}", file=sys.stderr)
+        sys.exit(2)
     if args.write:
         try:
             marked_block.write_block(args.write, "evidence tables", tables)

@@ -9,7 +9,8 @@
 #              `zoo-gaussian` (sac_white/).
 # Interrupt it any time and run it again: finished runs are skipped, unfinished ones resume; runs
 # committed under experiments/results/zoo count as finished, on any machine.
-# Finished runs' config.ini and results.csv are then copied to experiments/results/zoo/.
+# Finished runs' config.ini and results.csv are then copied to experiments/results/zoo/, and
+# experiments/results/README.md's zoo tables are written anew from them (experiments/zoo_tables.py).
 #   experiments/zoo.sh                  # local pool, one run per core, at low priority
 #   experiments/zoo.sh --bin PATH       # another acerac binary (e.g. an installed one)
 #   experiments/zoo.sh --collect        # only copy the finished runs
@@ -20,7 +21,10 @@ results=$root/experiments/results/zoo
 # shellcheck source=experiments/sweep_common.sh
 source "$root/experiments/sweep_common.sh"
 parse_experiment_args zoo.sh "$@"
-collect() { collect_runs "$out" "$results"; }
+collect() {
+    collect_runs "$out" "$results"
+    python3 "$root/experiments/zoo_tables.py" --write "$root/experiments/results/README.md"
+}
 
 run=(--eval-every 10000 --checkpoint-every 100000)
 if [ $collect_only -eq 0 ]; then

@@ -96,6 +96,8 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT ACERAC_SANITIZE)
 endif()
 # The evidence tables (issue: the paper's comparison at 250k) against an independent reading.
 add_test(NAME evidence_tables COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_evidence_tables.py)
+# The zoo tables (issue: gSDE and the zoo settings) on fake runs, and the committed block current.
+add_test(NAME zoo_tables COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_zoo_tables.py)
 # The recorded runs the README quotes: complete, repeatable configs, the table equal to the data.
 add_test(NAME recorded_results COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_recorded_results.py
          $<TARGET_FILE:acerac>)

@@ -119,6 +119,7 @@ check(len(ppo_rows) == 8 and all(
 
 # An explanation kept for a cell that is no longer outside the published ± 2 sd stops the script.
 from importlib.machinery import SourceFileLoader  # noqa: E402
+sys.path.insert(0, os.path.join(ROOT, "experiments"))
 tables_module = SourceFileLoader(
     "evidence_tables", os.path.join(ROOT, "experiments", "evidence_tables.py")).load_module()
 inside = next((env, label) for env, text in tables.items() for label in ("PPO (rllib set)",)
@@ -128,8 +129,9 @@ tables_module.EXPLAINED[inside] = "stale"
 try:
     tables_module.table(inside[0], 250000)
     check(False, f"a stale explanation of {inside} is refused")
-except SystemExit as e:
-    check(e.code == 2, f"a stale explanation of {inside} is refused (exit {e.code})")
+except tables_module.comparison.TableError as e:
+    check(f"{inside[0]} / {inside[1]}" in str(e), f"a stale explanation of {inside} is refused ({e})")
+del tables_module.EXPLAINED[inside]
 
 # experiments/results/README.md's block is the script's output for the committed data; --write
 # replaces only the block, and refuses a file without one.
