@@ -2,9 +2,10 @@
 """The paper's comparison at 250k steps from the committed evidence runs: per env, a markdown table
 of every algorithm's return (ours: mean ± sd over the seeds that finished, and each seed's value)
 next to the published one at 0.25M steps (mean ± its spread), the ratio, and a mark when ours
-lies outside the published mean ± 2 spreads; then the algorithms' order per env, ours next to
-the published one at the same budget, at 3M, and the paper's (docs/acerac.md#what-a-250k-budget-can-test);
-then PPO's full-budget runs (ppo_3m/) against RLlib's 1M and 3M points.
+lies outside the published mean ± 2 spreads (the cells: experiments/comparison.py); then the
+algorithms' order per env, ours next to the published one at the same budget, at 3M, and the
+paper's (docs/acerac.md#what-a-250k-budget-can-test); then PPO's full-budget runs (ppo_3m/)
+against RLlib's 1M and 3M points.
 
 Our value per seed is computed as the published number was, by the rule scripts/plot --published
 uses too (scripts/published_rule.py): when the published row's protocol says "the mean of the
