@@ -138,6 +138,26 @@ def main():
               plot.algo_colors(hopper_only)["sac"] != colors["sac"],
               f"an env's own figure keeps the colours of the whole set: {drawn}")
 
+        # A published point two run groups are compared with is drawn once, naming both; a point
+        # of one group keeps that group's colour.
+        row = {"algo": "acerac", "budget_steps": 250000.0, "label": "release", "return_mean": 1.0,
+               "return_spread": 0.5, "implementation": "authors' code"}
+        own = dict(row, algo="sac", implementation="RLlib")
+        comparisons = [("Hopper", "defaults/acerac", row, [1.0]),
+                       ("Hopper", "noise-value/acerac", row, [2.0]),
+                       ("Hopper", "rllib/sac", own, [3.0]), ("Ant", "rllib/sac", own, [3.0])]
+        colors = {"defaults/acerac": "C0", "noise-value/acerac": "C1", "rllib/sac": "C2"}
+        rec = Recorder()
+        import matplotlib.pyplot as pyplot_module
+        fig, ax = pyplot_module.subplots()
+        with rec.wrap("errorbar"):
+            plot.draw_published(ax, comparisons, "Hopper", colors)
+        pyplot_module.close(fig)
+        bars = [(k["label"], k["color"]) for _, k in rec.named("errorbar")]
+        check(bars == [("acerac: authors' code (for defaults/acerac, noise-value/acerac)", "0.45"),
+                       ("rllib/sac: RLlib", "C2")],
+              f"a shared published point once, naming both groups; another in its colour: {bars}")
+
         # Nothing to draw: one line, exit 2.
         empty = os.path.join(tmp, "empty")
         os.makedirs(empty)
