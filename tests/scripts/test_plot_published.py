@@ -9,11 +9,9 @@ and the finer-time 3M-equivalent cells equal the study's numbers. Ours is read b
 the mean of the evaluations in (budget - W, budget] when its protocol says so (W read from the
 text), else the value at the budget (interpolated off the evaluation grid); a window the rule
 cannot read is refused; experiments/evidence_tables.py gives the same values for the same runs."""
-import contextlib
 import csv
 import glob
 import importlib.util
-import io
 import os
 import re
 import statistics
@@ -377,7 +375,10 @@ check(res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1 and
       f"an unreadable window is refused in one line: {res.stderr.strip()}")
 
 # experiments/evidence_tables.py gives the same per-seed values for the same runs and rows: its
-# function on each results.csv, and its printed table over the runs laid out as its evidence set.
+# reading of each results.csv (experiments/comparison.py), and its printed table over the runs
+# laid out as its evidence set.
+sys.path.insert(0, os.path.join(ROOT, "experiments"))
+import comparison  # noqa: E402
 evidence_loader = SourceFileLoader("evidence_tables",
                                    os.path.join(ROOT, "experiments", "evidence_tables.py"))
 evidence = importlib.util.module_from_spec(
@@ -389,19 +390,17 @@ for name in ("a", "b"):
     path = f"{rule_dir}/runs/{name}/results.csv"
     for row in rule_rows:
         ours_plot = plot.value_at(plot.read_results(path), row)
-        ours_evidence = evidence.value_at(evidence.evaluations(path), row["budget_steps"],
-                                          row["protocol"])
+        ours_evidence = comparison.seed_values({0: path}, row["budget_steps"], row).get(0)
         same.append(ours_plot is not None and ours_plot == ours_evidence)
-check(len(same) == 6 and all(same), f"evidence_tables.value_at == plot.value_at on 6 cells: {same}")
+check(len(same) == 6 and all(same), f"evidence_tables' reading == plot.value_at on 6 cells: {same}")
 try:
-    with contextlib.redirect_stderr(io.StringIO()) as err:
-        evidence.value_at(curve_a, 250000, "the mean over a trailing window of 100k steps")
+    comparison.seed_values({0: f"{rule_dir}/runs/a/results.csv"}, 250000,
+                           {"protocol": "the mean over a trailing window of 100k steps"})
     refused = None
-except SystemExit as e:
-    refused = e.code
-check(refused == 2 and "window" in err.getvalue(),
-      f"evidence_tables refuses an unreadable window too (exit {refused}: "
-      f"{err.getvalue().strip()})")
+except comparison.TableError as e:
+    refused = str(e)
+check(refused is not None and "window" in refused,
+      f"evidence_tables refuses an unreadable window too ({refused})")
 for algo_set, algo in (("rllib", "sac"), ("noise-value", "acerac")):
     for seed, name in enumerate(("a", "b")):
         os.makedirs(f"{rule_dir}/evidence/{algo_set}/Hopper/{algo}/seed{seed}")
@@ -411,7 +410,7 @@ write_published(f"{rule_dir}/evpub", "rllib_baselines.csv",
                 [("Hopper", "sac", "Window Lab", WINDOW_100K, 250000, 1000)])
 write_published(f"{rule_dir}/evpub", "acerac_release.csv",
                 [("Hopper", "acerac", "Point Lab", POINT, 250000, 1000)])
-evidence.EVIDENCE, evidence.PUBLISHED = f"{rule_dir}/evidence", f"{rule_dir}/evpub"
+evidence.EVIDENCE, comparison.PUBLISHED = f"{rule_dir}/evidence", f"{rule_dir}/evpub"
 evidence.REDUCED = f"{rule_dir}/no_reduced_runs"  # not the committed seed-0 runs
 lines = evidence.table("Hopper", 250000).splitlines()
 res = run([f"{rule_dir}/evidence", "--published", "--published-dir", f"{rule_dir}/evpub",
