@@ -35,7 +35,8 @@ install(TARGETS acerac RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot ${PROJECT_SOURCE_DIR}/scripts/sweep
                  ${PROJECT_SOURCE_DIR}/scripts/report ${PROJECT_SOURCE_DIR}/scripts/compare_noise
         DESTINATION ${CMAKE_INSTALL_DATADIR}/acerac/scripts)
-install(FILES ${PROJECT_SOURCE_DIR}/scripts/published_rule.py ${PROJECT_SOURCE_DIR}/scripts/marked_block.py
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/published_rule.py
+              ${PROJECT_SOURCE_DIR}/scripts/marked_block.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/acerac/scripts)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/experiments/published/
         DESTINATION ${CMAKE_INSTALL_DATADIR}/acerac/published)
