@@ -17,6 +17,7 @@ COLUMNS = ["time_step", "eval_return_mean", "eval_return_std", "eval_length_mean
            "eval_action_msd", "eval_action_hf_power", "train_action_msd",
            "train_action_hf_power", "eval_action_mean_freq_hz", "train_action_mean_freq_hz"]
 fails = 0
+RECORDED_RUNS = 36  # experiments/noise.sh: 9 variants x Hopper, HalfCheetah x K = 1, 3
 
 
 def check(ok, what):
@@ -102,6 +103,20 @@ with tempfile.TemporaryDirectory() as out:
     lines = [l for l in res.stderr.splitlines() if l.strip()]
     check(res.returncode == 2 and len(lines) == 1 and "--learning-starts" in lines[0],
           f"--learning-starts -1: exit 2, one line ({lines})")
+
+# The recorded comparison: docs/noise.md's block is the committed runs' table, every run in it.
+recorded = os.path.join(ROOT, "experiments", "results", "noise")
+res = subprocess.run([SCRIPT, "--table-only", "--out", recorded], capture_output=True, text=True)
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import marked_block  # noqa: E402
+block = marked_block.read_block(os.path.join(ROOT, "docs", "noise.md"), "noise comparison")
+check(res.returncode == 0 and res.stdout.strip() == block.strip(),
+      "docs/noise.md's table is experiments/results/noise's (experiments/noise.sh --collect "
+      "rewrites it)")
+rows = [l for l in block.splitlines()[2:] if l.startswith("| ")]
+check(len(rows) == RECORDED_RUNS and all("| 1 | 30000 |" in l for l in rows),
+      f"{len(rows)} of the recorded comparison's {RECORDED_RUNS} runs committed, each one seed "
+      "at 30000 steps")
 
 print(f"{fails} failure(s)")
 sys.exit(1 if fails else 0)
