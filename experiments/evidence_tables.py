@@ -156,14 +156,7 @@ def main():
     except comparison.TableError as e:
         print(f"evidence_tables.py: {e}", file=sys.stderr)
         sys.exit(2)
-    if args.write:
-        try:
-            marked_block.write_block(args.write, "evidence tables", tables)
-        except marked_block.MissingBlock as e:
-            sys.exit(f"error: {e}")
-        print(f"wrote the tables into {args.write}")
-    else:
-        print(tables)
+    marked_block.print_or_write(tables, args.write, "evidence tables", "evidence_tables.py")
 
 
 if __name__ == "__main__":

@@ -79,15 +79,7 @@ def main():
     except comparison.TableError as e:
         print(f"zoo_tables.py: {e}", file=sys.stderr)
         sys.exit(2)
-    if args.write:
-        try:
-            marked_block.write_block(args.write, "zoo tables", tables)
-        except marked_block.MissingBlock as e:
-            print(f"zoo_tables.py: {e}", file=sys.stderr)
-            sys.exit(2)
-        print(f"wrote the tables into {args.write}")
-    else:
-        print(tables)
+    marked_block.print_or_write(tables, args.write, "zoo tables", "zoo_tables.py")
 
 
 if __name__ == "__main__":

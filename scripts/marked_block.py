@@ -3,6 +3,7 @@
 which rewrites them from committed data; a test compares the block with the script's output.
 """
 import os
+import sys
 
 
 class MissingBlock(Exception):
@@ -34,3 +35,17 @@ def write_block(path, name, content):
     with open(tmp, "w") as f:
         f.write(f"{head}{begin}\n{content}\n{end}{tail}")
     os.replace(tmp, path)
+
+
+def print_or_write(content, path, name, script):
+    """A generating script's output: printed, or with `path` written into that file's block
+    NAME; a file without the block (or unreadable) is one line naming SCRIPT and exit 2."""
+    if not path:
+        print(content)
+        return
+    try:
+        write_block(path, name, content)
+    except (OSError, MissingBlock) as e:
+        print(f"{script}: {e}", file=sys.stderr)
+        sys.exit(2)
+    print(f"wrote the tables into {path}")
