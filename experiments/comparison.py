@@ -99,3 +99,12 @@ def cells(per_seed, pub, name, explanation=None, note=""):
             mark = "outside ± 2 sd" + (f": {explanation}" if explanation else "") + \
                 (f"; {note}" if note else "")
     return [ours, seeds, published, ratio, mark]
+
+
+def build_or_exit(build, script):
+    """build()'s tables, or one line naming SCRIPT and exit 2 when they cannot be made."""
+    try:
+        return build()
+    except TableError as e:
+        print(f"{script}: {e}", file=sys.stderr)
+        sys.exit(2)

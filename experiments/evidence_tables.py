@@ -150,12 +150,9 @@ def main():
     p.add_argument("--budget", type=float, default=250000)
     p.add_argument("--write", metavar="FILE", help="update FILE's evidence-tables block")
     args = p.parse_args()
-    try:
-        tables = "\n\n".join([table(env, args.budget) for env in ENVS] +
-                               [ranking_table(args.budget), ppo_3m_table()])
-    except comparison.TableError as e:
-        print(f"evidence_tables.py: {e}", file=sys.stderr)
-        sys.exit(2)
+    tables = comparison.build_or_exit(
+        lambda: "\n\n".join([table(env, args.budget) for env in ENVS] +
+                              [ranking_table(args.budget), ppo_3m_table()]), "evidence_tables.py")
     marked_block.print_or_write(tables, args.write, "evidence tables", "evidence_tables.py")
 
 

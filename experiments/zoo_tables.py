@@ -74,11 +74,8 @@ def main():
                    help="the zoo runs' folder (default: the committed ones)")
     p.add_argument("--write", metavar="FILE", help="update FILE's zoo-tables block")
     args = p.parse_args()
-    try:
-        tables = ppo_table(args.results) + "\n\n" + sac_table(args.results)
-    except comparison.TableError as e:
-        print(f"zoo_tables.py: {e}", file=sys.stderr)
-        sys.exit(2)
+    tables = comparison.build_or_exit(
+        lambda: ppo_table(args.results) + "\n\n" + sac_table(args.results), "zoo_tables.py")
     marked_block.print_or_write(tables, args.write, "zoo tables", "zoo_tables.py")
 
 
