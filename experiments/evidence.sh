@@ -16,6 +16,7 @@
 # anew from them (experiments/evidence_figures.sh).
 #   experiments/evidence.sh                  # local pool, one run per core, at low priority
 #   experiments/evidence.sh --bin PATH       # another acerac binary (e.g. an installed one)
+#   experiments/evidence.sh --jobs N         # N runs at a time (default 2), one core each
 #   experiments/evidence.sh --collect        # only copy the finished runs
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

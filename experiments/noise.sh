@@ -10,6 +10,7 @@
 # docs/noise.md's table is written anew from them.
 #   experiments/noise.sh                  # local pool, one run per core, at low priority
 #   experiments/noise.sh --bin PATH       # another acerac binary (e.g. an installed one)
+#   experiments/noise.sh --jobs N         # N runs at a time (default 2), one core each
 #   experiments/noise.sh --collect        # only copy the finished runs and write the table
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

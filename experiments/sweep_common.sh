@@ -1,14 +1,15 @@
 # What the experiment scripts (evidence.sh, zoo.sh, noise.sh) share: their command line (--bin
-# PATH, --collect) and the copying of finished runs into experiments/results. Source it after
-# setting `root`; it defines `sweep` (scripts/sweep at low priority, one run per core),
-# `bin_args` (--bin PATH when given, for scripts that call scripts/sweep through another script)
-# and `collect_only`.
+# PATH, --jobs N, --collect) and the copying of finished runs into experiments/results. Source it
+# after setting `root`; it defines `sweep` (scripts/sweep at low priority, one run per core, two
+# runs at a time unless --jobs says otherwise), `bin_args` (--bin PATH when given, for scripts
+# that call scripts/sweep through another script) and `collect_only`.
 sweep=(nice -n 19 "$root/scripts/sweep" -j 2 --threads-per-run 1)
 bin_args=()
 collect_only=0
 
-# parse_experiment_args SCRIPT_NAME ARGS...: --bin PATH (another acerac binary), --collect (only
-# copy the finished runs); anything else is one line and exit 2.
+# parse_experiment_args SCRIPT_NAME ARGS...: --bin PATH (another acerac binary), --jobs N (runs at
+# a time, one core each), --collect (only copy the finished runs); anything else is one line and
+# exit 2.
 parse_experiment_args() {
     local name=$1
     shift
@@ -18,6 +19,12 @@ parse_experiment_args() {
                 [ $# -ge 2 ] || { echo "$name: --bin needs a path" >&2; exit 2; }
                 bin_args=(--bin "$2")
                 sweep+=("${bin_args[@]}")
+                shift 2
+                ;;
+            -j | --jobs)
+                [[ $# -ge 2 && "$2" =~ ^[1-9][0-9]*$ ]] \
+                    || { echo "$name: --jobs needs a positive integer, got '${2-}'" >&2; exit 2; }
+                sweep+=(-j "$2")  # scripts/sweep takes the last -j given
                 shift 2
                 ;;
             --collect) collect_only=1; shift ;;

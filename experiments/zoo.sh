@@ -13,6 +13,7 @@
 # experiments/results/README.md's zoo tables are written anew from them (experiments/zoo_tables.py).
 #   experiments/zoo.sh                  # local pool, one run per core, at low priority
 #   experiments/zoo.sh --bin PATH       # another acerac binary (e.g. an installed one)
+#   experiments/zoo.sh --jobs N         # N runs at a time (default 2), one core each
 #   experiments/zoo.sh --collect        # only copy the finished runs
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

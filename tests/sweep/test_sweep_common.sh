@@ -2,7 +2,8 @@
 # experiments/sweep_common.sh: committed runs count as finished on a fresh machine (adopted with a
 # "committed run" DONE file, never overwriting a sweep's own finished run), collect_runs copies
 # only the sweep's own finished runs, ACERAC's reduced-scale runs are laid out under the evidence
-# sweep's folder names, --bin reaches bin_args, and bad arguments are one line with exit 2.
+# sweep's folder names, --bin reaches bin_args, --jobs the sweep, and bad arguments are one line
+# with exit 2.
 set -uo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 # shellcheck source=experiments/sweep_common.sh
@@ -57,6 +58,15 @@ check "only the two critics' folders" '[ "$(ls "$layout" | tr "\n" " ")" = "defa
     && [ "${sweep[*]: -2}" = "--bin /x/acerac" ]) > /dev/null
 bin_rc=$?
 check "--bin reaches bin_args and the sweep" '[ $bin_rc -eq 0 ]'
+
+(parse_experiment_args zoo.sh --jobs 3 && [ "${sweep[*]: -2}" = "-j 3" ]) > /dev/null
+jobs_rc=$?
+check "--jobs reaches the sweep" '[ $jobs_rc -eq 0 ]'
+err=$( (parse_experiment_args zoo.sh --jobs 0) 2>&1; echo "exit=$?")
+check "--jobs 0 refused, naming the value" \
+    'grep -q "positive integer, got '"'"'0'"'"'" <<< "$err" && grep -q "exit=2" <<< "$err"'
+err=$( (parse_experiment_args zoo.sh -j) 2>&1; echo "exit=$?")
+check "-j without a number refused" 'grep -q "got '"'"''"'"'" <<< "$err" && grep -q "exit=2" <<< "$err"'
 
 err=$( (parse_experiment_args evidence.sh --bogus) 2>&1; echo "exit=$?")
 check "unknown argument refused in one line" \
