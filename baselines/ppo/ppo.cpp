@@ -243,6 +243,7 @@ struct PpoAgent::UpdateBatch {
     // The rollout policy: log-densities for the ratios and, in penalty mode, its Gaussian for
     // KL(old || new) (old_log_std a copy: the free log-std is updated in place).
     torch::Tensor old_log_prob, old_mean, old_log_std;
+    double clip = 0;  // this update's ratio clip (scheduled with clip_decay_steps)
 };
 
 // One minibatch's figures, summed into the update's metrics.
@@ -266,6 +267,8 @@ PpoAgent::UpdateBatch PpoAgent::update_batch(const ReplayStorage& rollout) {
     const Distribution old = distribution(batch.obs);
     batch.old_log_prob = gaussian_log_prob(old.mean, old.log_std, batch.actions);
     if (penalty_) batch.old_mean = old.mean, batch.old_log_std = old.log_std.clone();
+    // SB3 evaluates its schedules once per update, after the rollout's steps are counted.
+    batch.clip = linear_decay(options_.clip(), options_.clip_decay_steps());
     return batch;
 }
 
@@ -281,7 +284,7 @@ PpoAgent::MinibatchStats PpoAgent::minibatch_step(const UpdateBatch& batch,
     torch::Tensor adv = batch.advantages.index({idx});
     if (advantage_norm_ == AdvantageNorm::kMinibatch) adv = standardize_minibatch(adv);
     torch::Tensor ratio = torch::exp(log_ratio);
-    torch::Tensor policy_loss = clipped_policy_loss(ratio, adv, options_.clip());
+    torch::Tensor policy_loss = clipped_policy_loss(ratio, adv, batch.clip);
     torch::Tensor value_loss =
         clipped_value_loss(value_->forward(mb_obs).squeeze(1), batch.old_values.index({idx}),
                            batch.returns.index({idx}), options_.vf_clip());
@@ -313,7 +316,7 @@ PpoAgent::MinibatchStats PpoAgent::minibatch_step(const UpdateBatch& batch,
     stats.policy_loss = policy_loss.item<double>();
     stats.value_loss = value_loss.item<double>();
     stats.clip_fraction =
-        ((ratio.detach() - 1.0).abs() > options_.clip()).to(torch::kFloat32).mean().item<double>();
+        ((ratio.detach() - 1.0).abs() > batch.clip).to(torch::kFloat32).mean().item<double>();
     stats.mean_abs = mean.detach().abs().mean().item<double>();
     return stats;
 }
@@ -365,6 +368,7 @@ Metrics PpoAgent::learn_from_rollout(const ReplayStorage& rollout) {
         m.add("train/kl_coeff", kl_coeff);
     }
     m.add("train/clip_fraction", sum.clip_fraction / n);
+    if (options_.clip_decay_steps() > 0) m.add("train/clip_range", batch.clip);
     m.add("train/minibatches", static_cast<double>(minibatches));
     if (per_state_std()) {
         torch::NoGradGuard no_grad;

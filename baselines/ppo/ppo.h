@@ -36,6 +36,10 @@ struct PpoOptions {
                   Rule::at_least(1));
     ACERAC_OPTION(double, clip, 0.2, "policy ratio clipping coefficient (paper: 0.2)", kNone,
                   Rule::positive());
+    ACERAC_OPTION(int64_t, clip_decay_steps, 0,
+                  "env steps over which the clip decays linearly to 0, as SB3's lin_ schedules "
+                  "(0 = constant; the zoo's Hopper and Walker2D: their 2e6 steps)",
+                  kStepCount, Rule::at_least(0));
     ACERAC_OPTION(double, vf_clip, 10.0,
                   "value prediction clipping around the old value (paper: 10; 0 = off, a plain "
                   "squared error as SB3's default)",

@@ -22,6 +22,11 @@ namespace acerac::sac {
 
 namespace {
 
+// --alpha-lr, or --lr when it is 0.
+double temperature_lr(const SacOptions& options) {
+    return options.alpha_lr() > 0 ? options.alpha_lr() : options.lr();
+}
+
 MlpOptions network(int64_t in, int64_t out, const SacOptions& options) {
     return mlp_options(in, out, options.network(), /*normc_scale=*/0.0);
 }
@@ -117,9 +122,9 @@ SacAgent::SacAgent(const AgentContext& context, const SacOptions& options)
     const auto adam = torch::optim::AdamOptions(options_.lr());
     actor_optimizer_ = std::make_unique<torch::optim::Adam>(actor_params_, adam);
     q_optimizer_ = std::make_unique<torch::optim::Adam>(critics_->parameters(), adam);
-    const double alpha_lr = options_.alpha_lr() > 0 ? options_.alpha_lr() : options_.lr();
-    alpha_optimizer_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
-                                                            torch::optim::AdamOptions(alpha_lr));
+    alpha_optimizer_ =
+        std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
+                                             torch::optim::AdamOptions(temperature_lr(options_)));
 }
 
 double SacAgent::alpha() const { return std::exp(log_alpha_.item<double>()); }
@@ -244,7 +249,15 @@ void SacAgent::actor_step(ActorResult& actor) {
     }
 }
 
+void SacAgent::schedule_step_sizes() {
+    set_learning_rate(*actor_optimizer_, linear_decay(options_.lr(), options_.lr_decay_steps()));
+    set_learning_rate(*q_optimizer_, linear_decay(options_.lr(), options_.lr_decay_steps()));
+    set_learning_rate(*alpha_optimizer_,
+                      linear_decay(temperature_lr(options_), options_.lr_decay_steps()));
+}
+
 Metrics SacAgent::gradient_step() {
+    if (options_.lr_decay_steps() > 0) schedule_step_sizes();
     const ReplayIndex index =
         UniformSampler::sample(replay(), off_policy_options().batch_size(), sampling_rng());
     Minibatch batch{UniformSampler::transitions(replay(), index), {}, {}, {}};
@@ -300,6 +313,9 @@ Metrics SacAgent::gradient_step() {
     m.add("loss/actor", actor.loss);
     m.add("loss/alpha", actor.alpha_loss);
     m.add("train/alpha", alpha);
+    if (options_.lr_decay_steps() > 0) {
+        m.add("train/lr", actor_optimizer_->param_groups()[0].options().get_lr());
+    }
     m.add("train/q_mean", critic.q1.mean());
     m.add("train/entropy", -actor.log_prob.mean());
     m.add("grad/actor_norm", actor.grad_norm);

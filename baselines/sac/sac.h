@@ -36,6 +36,11 @@ struct SacOptions {
                   "Adam step-size of the entropy temperature's log alpha (RLlib: "
                   "entropy_learning_rate 3e-4; 0 = the same as --lr)",
                   kNone, Rule::non_negative_finite());
+    ACERAC_OPTION(int64_t, lr_decay_steps, 0,
+                  "env steps over which every step-size (actor, critics, temperature) decays "
+                  "linearly to 0, as SB3's lin_ schedules (0 = constant; the zoo's Hopper and "
+                  "Walker2D: their 1e6 steps, whatever --steps is)",
+                  kStepCount, Rule::at_least(0));
     // Paper: buffer 1e6, minibatch 256, 1 gradient step per env step; learning starts 1e4 for
     // Ant and HalfCheetah, 1e3 for the others (their config files).
     ACERAC_OPTION_GROUP(OffPolicyOptions, off_policy, OffPolicyOptions().learning_starts(10'000));
@@ -186,6 +191,8 @@ class SacAgent : public OffPolicyAgent {
                            const std::function<void()>& after_backward);
     // The actor's Adam step, then the temperature's loss and step on the same log-probabilities.
     void actor_step(ActorResult& actor);
+    // The step-sizes of this gradient step, with lr_decay_steps (SB3: one schedule for all).
+    void schedule_step_sizes();
 
     Metrics gradient_step() override;
     void learner_state(StateArchive& state) override;

@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "acerac/core/archive/state_archive.h"
@@ -63,6 +64,16 @@ std::vector<std::pair<std::string, torch::Tensor>> LearningAgent::take_row(const
     pending_.clear();
     env_steps_ += num_envs_;
     return row;
+}
+
+void set_learning_rate(torch::optim::Optimizer& optimizer, double lr) {
+    for (auto& group : optimizer.param_groups()) group.options().set_lr(lr);
+}
+
+double LearningAgent::linear_decay(double value, int64_t decay_steps) const {
+    if (decay_steps <= 0) return value;
+    const double remaining = 1.0 - static_cast<double>(env_steps_) / decay_steps;
+    return value * std::max(remaining, 0.0);
 }
 
 void LearningAgent::state(StateArchive& state) {

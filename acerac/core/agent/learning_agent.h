@@ -5,6 +5,7 @@
 // remember()ed at acting time.
 #pragma once
 
+#include <torch/optim/optimizer.h>
 #include <torch/types.h>
 
 #include <map>
@@ -20,9 +21,15 @@
 
 namespace acerac {
 
+// Sets the step-size of every parameter group of optimizer (a scheduled step-size).
+void set_learning_rate(torch::optim::Optimizer& optimizer, double lr);
+
 class LearningAgent : public Agent {
   public:
     int64_t env_steps() const { return env_steps_; }  // transitions observed, all envs
+    // SB3's lin_<x> schedules (docs/training.md#schedules): value * (1 - env_steps / decay_steps),
+    // floored at 0, with the transitions observed so far; decay_steps 0 keeps value.
+    double linear_decay(double value, int64_t decay_steps) const;
 
     // Normalises the observations (docs/normalization.md; training ones join the statistics
     // first), then asks the algorithm's select_action().

@@ -149,6 +149,49 @@ TEST_CASE("PPO stops after the epoch in which the KL target is exceeded", "[ppo]
     CHECK(kl_stop > 0.01);  // the epoch's last minibatch triggered the stop
 }
 
+TEST_CASE("PPO clip_decay_steps: the ratio clip decays linearly to 0 over the env steps",
+          "[ppo][schedule]") {
+    // Rollouts of 64 steps (4 envs x 16) and a decay over 160 steps: the k-th update, 64k steps
+    // observed, clips at 0.4 (1 - 64k / 160), floored at 0 from the third on, where every ratio
+    // that moved counts as clipped.
+    PpoOptions o;
+    o.on_policy().horizon(64);
+    o.batch_size(16).epochs(2).lr(1e-3).target_kl(0).clip(0.4).clip_decay_steps(160);
+    auto env = acerac::testing::pendulum(4, 2);
+    auto agent = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(4, 2), o);
+    auto metric = [](const acerac::Metrics& metrics, const std::string& name) {
+        for (const auto& [key, value] : metrics.values)
+            if (key == name) return value;
+        FAIL("no metric " << name);
+        return 0.0;
+    };
+    std::vector<double> clip, clipped;
+    while (clip.size() < 4) {
+        acerac::Metrics m;
+        while (m.empty()) acerac::testing::loop_step(*agent, *env, &m);
+        clip.push_back(metric(m, "train/clip_range"));
+        clipped.push_back(metric(m, "train/clip_fraction"));
+    }
+    CHECK(clip[0] == Approx(0.4 * (1 - 64.0 / 160)).epsilon(1e-12));
+    CHECK(clip[1] == Approx(0.4 * (1 - 128.0 / 160)).epsilon(1e-12));
+    CHECK(clip[2] == 0.0);
+    CHECK(clip[3] == 0.0);
+    // 8 minibatches per update; only the first one's ratios can all be exactly 1.
+    CHECK(clipped[2] >= 7.0 / 8 - 1e-6);
+    INFO("clip fractions " << clipped[0] << ", " << clipped[1] << ", " << clipped[2]);
+    CHECK(clipped[0] < 0.5);  // 0.21 at clip 0.24
+    CHECK_THROWS_WITH(PpoOptions().clip_decay_steps(-1).validate(),
+                      Catch::Contains("--clip-decay-steps"));
+    // Without a schedule there is no clip_range metric and the clip stays.
+    PpoOptions constant;
+    constant.on_policy().horizon(64);
+    auto plain = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(4, 2), constant);
+    auto env2 = acerac::testing::pendulum(4, 2);
+    acerac::Metrics m;
+    while (m.empty()) acerac::testing::loop_step(*plain, *env2, &m);
+    for (const auto& [key, value] : m.values) CHECK(key != "train/clip_range");
+}
+
 TEST_CASE("PPO options reject bad values naming the flag", "[ppo]") {
     using Catch::Contains;
     CHECK_THROWS_WITH(PpoOptions().clip(0).validate(), Contains("--clip"));
@@ -519,6 +562,29 @@ TEST_CASE("PPO CLI: a bad --kl-mode is one line and exit 2 - --config-set rllib 
         CHECK(code == 0);
         REQUIRE(lines.size() == 1);  // "dry run: ... (per-env defaults: <the set's file>)"
         CHECK_THAT(lines[0], Catch::Contains("rllib/" + std::string(env) + ".ini"));
+    }
+}
+
+TEST_CASE("PPO zoo set: valid on the four envs, the clip decays on Hopper and Walker2D only",
+          "[ppo][cli][schedule]") {
+    // hyperparams/ppo.yml: clip_range lin_0.4 for Walker2D and Hopper, 0.4 for HalfCheetah, Ant.
+    const std::filesystem::path dir =
+        std::filesystem::path(__FILE__).parent_path().parent_path() / "configs" / "zoo";
+    for (const std::string env : {"Hopper", "Walker2D", "HalfCheetah", "Ant"}) {
+        INFO(env);
+        auto [code, lines] =
+            run_cli("train --algo ppo --env " + env + " --config-set zoo --dry-run");
+        CHECK(code == 0);
+        std::ifstream in(dir / (env + ".ini"));
+        REQUIRE(in);
+        bool decays = false;
+        for (std::string line; std::getline(in, line);) {
+            if (line.rfind("clip-decay-steps", 0) == 0) {
+                decays = true;
+                CHECK(line == "clip-decay-steps = 2000000");
+            }
+        }
+        CHECK(decays == (env == "Hopper" || env == "Walker2D"));
     }
 }
 

@@ -287,6 +287,47 @@ TEST_CASE("SAC alpha_lr is the temperature's step-size: the first move is Adam's
     CHECK_THROWS_WITH(SacOptions().alpha_lr(-1).validate(), Catch::Contains("--alpha-lr"));
 }
 
+TEST_CASE("SAC lr_decay_steps: every step-size decays linearly to 0 over the env steps, then stops",
+          "[sac][schedule]") {
+    // One env, learning from step 64, decay over 128 env steps: the first gradient step (64 env
+    // steps observed) runs at half the step-sizes, so log alpha's first Adam move (see the
+    // alpha_lr case) is half the temperature's step-size; from 128 steps on every step-size is 0
+    // and Adam leaves the actor unchanged.
+    SacOptions options = pendulum_options();
+    options.lr(3e-3).alpha_lr(0.04).lr_decay_steps(128);
+    options.off_policy().learning_starts(64).batch_size(32);
+    auto env = acerac::testing::pendulum(1, 6);
+    auto agent = acerac::make_agent<SacAgent>(acerac::testing::pendulum_context(1, 6), options);
+    acerac::Metrics m;
+    double before = 0;
+    while (m.empty()) {
+        before = agent->log_alpha().item<double>();
+        acerac::testing::loop_step(*agent, *env, &m);
+    }
+    REQUIRE(agent->env_steps() == 64);
+    CHECK(std::abs(agent->log_alpha().item<double>() - before) == Approx(0.02).epsilon(1e-4));
+    auto metric = [](const acerac::Metrics& metrics, const std::string& name) {
+        for (const auto& [key, value] : metrics.values)
+            if (key == name) return value;
+        FAIL("no metric " << name);
+        return 0.0;
+    };
+    CHECK(metric(m, "train/lr") == Approx(1.5e-3).epsilon(1e-12));
+    while (agent->env_steps() < 100) acerac::testing::loop_step(*agent, *env, &m);
+    CHECK(metric(m, "train/lr") == Approx(3e-3 * (1 - 100.0 / 128)).epsilon(1e-12));
+    while (agent->env_steps() < 128) acerac::testing::loop_step(*agent, *env, &m);
+    std::vector<torch::Tensor> frozen;
+    for (const auto& p : agent->actor()->parameters()) frozen.push_back(p.detach().clone());
+    const double alpha_frozen = agent->log_alpha().item<double>();
+    for (int t = 0; t < 20; ++t) acerac::testing::loop_step(*agent, *env, &m);
+    CHECK(metric(m, "train/lr") == 0.0);
+    const auto now = agent->actor()->parameters();
+    for (size_t i = 0; i < frozen.size(); ++i) CHECK(torch::equal(frozen[i], now[i]));
+    CHECK(agent->log_alpha().item<double>() == alpha_frozen);
+    CHECK_THROWS_WITH(SacOptions().lr_decay_steps(-1).validate(),
+                      Catch::Contains("--lr-decay-steps"));
+}
+
 TEST_CASE("SAC bootstrap_at_termination: a terminated step bootstraps like any other",
           "[sac][truncation]") {
     SacOptions options = pendulum_options();
