@@ -159,18 +159,12 @@ TEST_CASE("PPO clip_decay_steps: the ratio clip decays linearly to 0 over the en
     o.batch_size(16).epochs(2).lr(1e-3).target_kl(0).clip(0.4).clip_decay_steps(160);
     auto env = acerac::testing::pendulum(4, 2);
     auto agent = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(4, 2), o);
-    auto metric = [](const acerac::Metrics& metrics, const std::string& name) {
-        for (const auto& [key, value] : metrics.values)
-            if (key == name) return value;
-        FAIL("no metric " << name);
-        return 0.0;
-    };
     std::vector<double> clip, clipped;
     while (clip.size() < 4) {
         acerac::Metrics m;
         while (m.empty()) acerac::testing::loop_step(*agent, *env, &m);
-        clip.push_back(metric(m, "train/clip_range"));
-        clipped.push_back(metric(m, "train/clip_fraction"));
+        clip.push_back(m.get("train/clip_range"));
+        clipped.push_back(m.get("train/clip_fraction"));
     }
     CHECK(clip[0] == Approx(0.4 * (1 - 64.0 / 160)).epsilon(1e-12));
     CHECK(clip[1] == Approx(0.4 * (1 - 128.0 / 160)).epsilon(1e-12));

@@ -30,6 +30,32 @@ SacOptions pendulum_options() {
     return o;
 }
 
+// An agent on one Pendulum env learning from step 64 (minibatches of 32), run to its first
+// gradient step; alpha_move is how far that step moved log alpha.
+struct FirstGradientStep {
+    std::unique_ptr<SacAgent> agent;
+    std::unique_ptr<acerac::VecEnv> env;
+    acerac::Metrics metrics;
+    double alpha_move = 0;
+};
+
+FirstGradientStep first_gradient_step(SacOptions options) {
+    options.off_policy().learning_starts(64).batch_size(32);
+    FirstGradientStep run{
+        acerac::make_agent<SacAgent>(acerac::testing::pendulum_context(1, 6), options),
+        acerac::testing::pendulum(1, 6),
+        {},
+        0};
+    double before = 0;
+    while (run.metrics.empty()) {
+        before = run.agent->log_alpha().item<double>();
+        acerac::testing::loop_step(*run.agent, *run.env, &run.metrics);
+    }
+    REQUIRE(run.agent->gradient_steps_done() == 1);
+    run.alpha_move = run.agent->log_alpha().item<double>() - before;
+    return run;
+}
+
 }  // namespace
 
 TEST_CASE("SAC squashed log-prob equals a numerical change of variables", "[sac]") {
@@ -268,17 +294,7 @@ TEST_CASE("SAC alpha_lr is the temperature's step-size: the first move is Adam's
     auto first_move = [](double lr, double alpha_lr) {
         SacOptions options = pendulum_options();
         options.lr(lr).alpha_lr(alpha_lr);
-        options.off_policy().learning_starts(64).batch_size(32);
-        auto env = acerac::testing::pendulum(1, 6);
-        auto agent = acerac::make_agent<SacAgent>(acerac::testing::pendulum_context(1, 6), options);
-        acerac::Metrics m;
-        double before = 0;
-        while (m.empty()) {
-            before = agent->log_alpha().item<double>();
-            acerac::testing::loop_step(*agent, *env, &m);
-        }
-        REQUIRE(agent->gradient_steps_done() == 1);
-        return agent->log_alpha().item<double>() - before;
+        return first_gradient_step(options).alpha_move;
     };
     CHECK(std::abs(first_move(3e-4, 0.05)) == Approx(0.05).epsilon(1e-4));
     CHECK(std::abs(first_move(3e-4, 1e-3)) == Approx(1e-3).epsilon(1e-4));
@@ -295,32 +311,18 @@ TEST_CASE("SAC lr_decay_steps: every step-size decays linearly to 0 over the env
     // and Adam leaves the actor unchanged.
     SacOptions options = pendulum_options();
     options.lr(3e-3).alpha_lr(0.04).lr_decay_steps(128);
-    options.off_policy().learning_starts(64).batch_size(32);
-    auto env = acerac::testing::pendulum(1, 6);
-    auto agent = acerac::make_agent<SacAgent>(acerac::testing::pendulum_context(1, 6), options);
-    acerac::Metrics m;
-    double before = 0;
-    while (m.empty()) {
-        before = agent->log_alpha().item<double>();
-        acerac::testing::loop_step(*agent, *env, &m);
-    }
+    auto [agent, env, m, alpha_move] = first_gradient_step(options);
     REQUIRE(agent->env_steps() == 64);
-    CHECK(std::abs(agent->log_alpha().item<double>() - before) == Approx(0.02).epsilon(1e-4));
-    auto metric = [](const acerac::Metrics& metrics, const std::string& name) {
-        for (const auto& [key, value] : metrics.values)
-            if (key == name) return value;
-        FAIL("no metric " << name);
-        return 0.0;
-    };
-    CHECK(metric(m, "train/lr") == Approx(1.5e-3).epsilon(1e-12));
+    CHECK(std::abs(alpha_move) == Approx(0.02).epsilon(1e-4));
+    CHECK(m.get("train/lr") == Approx(1.5e-3).epsilon(1e-12));
     while (agent->env_steps() < 100) acerac::testing::loop_step(*agent, *env, &m);
-    CHECK(metric(m, "train/lr") == Approx(3e-3 * (1 - 100.0 / 128)).epsilon(1e-12));
+    CHECK(m.get("train/lr") == Approx(3e-3 * (1 - 100.0 / 128)).epsilon(1e-12));
     while (agent->env_steps() < 128) acerac::testing::loop_step(*agent, *env, &m);
     std::vector<torch::Tensor> frozen;
     for (const auto& p : agent->actor()->parameters()) frozen.push_back(p.detach().clone());
     const double alpha_frozen = agent->log_alpha().item<double>();
     for (int t = 0; t < 20; ++t) acerac::testing::loop_step(*agent, *env, &m);
-    CHECK(metric(m, "train/lr") == 0.0);
+    CHECK(m.get("train/lr") == 0.0);
     const auto now = agent->actor()->parameters();
     for (size_t i = 0; i < frozen.size(); ++i) CHECK(torch::equal(frozen[i], now[i]));
     CHECK(agent->log_alpha().item<double>() == alpha_frozen);
