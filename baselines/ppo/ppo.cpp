@@ -169,8 +169,8 @@ PpoAgent::PpoAgent(const AgentContext& context, const PpoOptions& options)
         log_std_ = torch::full({act_dim()}, options_.init_log_std()).set_requires_grad(true);
         params.push_back(log_std_);
     }
-    optimizer_ =
-        std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(options_.lr()));
+    optimizer_ = std::make_unique<torch::optim::Adam>(
+        params, torch::optim::AdamOptions(options_.lr()).eps(options_.adam_eps()));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -29,6 +29,9 @@ struct PpoOptions {
     ACERAC_OPTION(double, gamma, 0.99, "discount factor (paper: 0.99)", kDiscount, Rule::unit());
     ACERAC_OPTION(double, gae_lambda, 0.95, "GAE lambda (paper: 0.95)", kTraceDecay, Rule::unit());
     ACERAC_OPTION(double, lr, 3e-4, "Adam step-size (paper: 3e-4)", kNone, Rule::positive());
+    ACERAC_OPTION(double, adam_eps, 1e-8,
+                  "Adam epsilon (LibTorch's default 1e-8; SB3's PPO and so the zoo: 1e-5)", kNone,
+                  Rule::positive());
     ACERAC_OPTION_GROUP(OnPolicyOptions, on_policy, OnPolicyOptions());  // paper: horizon 2048
     ACERAC_OPTION(int64_t, batch_size, 64, "minibatch size (paper: 64)", kNone, Rule::at_least(1),
                   "minibatch_size");

@@ -186,6 +186,29 @@ TEST_CASE("PPO clip_decay_steps: the ratio clip decays linearly to 0 over the en
     for (const auto& [key, value] : m.values) CHECK(key != "train/clip_range");
 }
 
+TEST_CASE("PPO adam_eps is the optimiser's: the first step moves the log-std by lr g / (|g| + eps)",
+          "[ppo][adam]") {
+    // One minibatch of the whole rollout and one epoch: a single Adam step from zero moments, in
+    // which each parameter moves by lr * g / (|g| + eps) (bias-corrected m = g, v = g^2). With
+    // eps 1e-8 the free log-std moves by the full step-size; with an eps far above |g| by much
+    // less.
+    auto first_move = [](double eps) {
+        PpoOptions o;
+        o.on_policy().horizon(64);
+        o.batch_size(64).epochs(1).lr(1e-3).adam_eps(eps);
+        auto env = acerac::testing::pendulum(1, 3);
+        auto agent = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(1, 3), o);
+        const double before = agent->log_std()[0].item<double>();
+        acerac::Metrics m;
+        while (m.empty()) acerac::testing::loop_step(*agent, *env, &m);
+        REQUIRE(m.get("train/minibatches") == 1);
+        return std::abs(agent->log_std()[0].item<double>() - before);
+    };
+    CHECK(first_move(1e-8) == Approx(1e-3).epsilon(1e-3));
+    CHECK(first_move(10.0) < 1e-4);
+    CHECK_THROWS_WITH(PpoOptions().adam_eps(0).validate(), Catch::Contains("--adam-eps"));
+}
+
 TEST_CASE("PPO options reject bad values naming the flag", "[ppo]") {
     using Catch::Contains;
     CHECK_THROWS_WITH(PpoOptions().clip(0).validate(), Contains("--clip"));
