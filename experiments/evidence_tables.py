@@ -60,7 +60,9 @@ def cells(env, budget, row):
     label, set_name, algo, reduced, file, pub_algo, note = row
     pub = comparison.published_row(file, pub_algo, env, budget)
     per_seed = comparison.seed_values(seed_runs(set_name, env, algo, reduced), budget, pub)
-    return comparison.cells(per_seed, pub, f"{env} / {label}", EXPLAINED.get((env, label)), note)
+    explanation = EXPLAINED.get((env, label, budget), EXPLAINED.get((env, label)))
+    return comparison.cells(per_seed, pub, f"{env} / {label} at {budget / 1e6:g}M", explanation,
+                            note)
 
 
 def table(env, budget):
@@ -88,7 +90,8 @@ def ppo_3m_table():
 
 
 # Why a cell lies outside the published mean ± 2 sd, once enough seeds say it is no seed luck;
-# keyed by (env, row label). An explanation of a cell that is no longer outside stops the script.
+# keyed by (env, row label), or (env, row label, budget) for one budget of the 3M table. An
+# explanation of a cell that is no longer outside stops the script.
 EXPLAINED = {
     ("Ant", "PPO (rllib set)"):
         "all 3 seeds above (879-931): not seed luck; the one known difference from the published "

@@ -133,6 +133,15 @@ except tables_module.comparison.TableError as e:
     check(f"{inside[0]} / {inside[1]}" in str(e), f"a stale explanation of {inside} is refused ({e})")
 del tables_module.EXPLAINED[inside]
 
+# A 3M-table explanation keyed with a budget marks that budget's row only.
+outside_3m = next(r[1].strip() for r in ppo_rows if "outside" in r[7] and r[2].strip() == "1M")
+key = (outside_3m, tables_module.PPO_3M[0], 1000000)
+tables_module.EXPLAINED[key] = "one budget"
+rows_3m = [l for l in tables_module.ppo_3m_table().splitlines() if l.startswith(f"| {outside_3m} |")]
+check(len(rows_3m) == 2 and "one budget" in rows_3m[0] and "one budget" not in rows_3m[1],
+      f"an explanation keyed with 1M marks only {outside_3m}'s 1M row: {rows_3m}")
+del tables_module.EXPLAINED[key]
+
 # experiments/results/README.md's block is the script's output for the committed data; --write
 # replaces only the block, and refuses a file without one.
 readme = os.path.join(ROOT, "experiments", "results", "README.md")
