@@ -99,10 +99,10 @@ EXPLAINED = {
     ("Hopper", "PPO (rllib set, 3M runs)", 1000000):
         "bimodal over the seeds: 3 of 5 stand still from 0.3-0.5M on (940-1015, the alive bonus; "
         "their std 0.03-0.06 at 1M against the hoppers' 0.15-0.17), 2 hop (2679, 2767), where "
-        "RLlib's 5 are all near 1900; not "
-        "RLlib's sampled evaluation (our sampled training returns are 2-10 % below these), and "
-        "the one known difference is RLlib's unpublished custom model "
-        "(docs/baselines.md#ppo-as-rllib-ran-it). At 3M the mean of the two modes is inside",
+        "RLlib's 5 are all near 1900; not RLlib's sampled evaluation (our sampled training "
+        "returns are 2-10 % below these), and the one known difference is RLlib's unpublished "
+        "custom model (docs/baselines.md#ppo-as-rllib-ran-it). At 3M the mean of the two modes "
+        "is inside",
 }
 # Short names for the ranking; the published ACERAC rows are the noise-value critic's.
 SHORT = {"defaults/acerac": "ACERAC", "noise-value/acerac": "ACERAC-nv", "defaults/acer": "ACER",

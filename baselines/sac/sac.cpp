@@ -250,8 +250,9 @@ void SacAgent::actor_step(ActorResult& actor) {
 }
 
 void SacAgent::schedule_step_sizes() {
-    set_learning_rate(*actor_optimizer_, linear_decay(options_.lr(), options_.lr_decay_steps()));
-    set_learning_rate(*q_optimizer_, linear_decay(options_.lr(), options_.lr_decay_steps()));
+    const double lr = linear_decay(options_.lr(), options_.lr_decay_steps());
+    set_learning_rate(*actor_optimizer_, lr);
+    set_learning_rate(*q_optimizer_, lr);
     set_learning_rate(*alpha_optimizer_,
                       linear_decay(temperature_lr(options_), options_.lr_decay_steps()));
 }
