@@ -42,7 +42,8 @@ acerac_add_core_library(base
             core/base/thread_pool.cpp
     PUBLIC Threads::Threads)
 # Torch-free: the env interface and registry; physics and the renderer link only this.
-acerac_add_core_library(env SOURCES core/env/env_registry.cpp PUBLIC acerac::base)
+acerac_add_core_library(env SOURCES core/env/env_registry.cpp core/env/time_feature.cpp
+    PUBLIC acerac::base)
 # The record format every saved state uses (checkpoint files, their safe loading).
 acerac_add_core_library(archive TORCH
     SOURCES core/archive/checkpoint_file.cpp core/archive/state_archive.cpp

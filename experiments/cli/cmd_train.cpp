@@ -89,7 +89,7 @@ std::function<void(Agent&, int64_t, uint64_t)> filming(const RunSetup& setup,
         RecordingArgs recording;
         recording.record = videos + "/step" + std::to_string(step) + ".mp4";
         try {
-            const auto spec = env_registry().get(env).make(env_options)->spec();
+            const auto spec = env_registry().make(env, env_options)->spec();
             auto recorder = make_recorder(recording, spec,
                                           env + "  " + algo + "  step " + std::to_string(step));
             film_policy(agent, env, env_options, 1, seed, *recorder);

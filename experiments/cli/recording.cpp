@@ -74,7 +74,7 @@ std::vector<FilmedEpisode> film_policy(Agent& agent, const std::string& env_name
     torch::NoGradGuard no_grad;
     std::vector<FilmedEpisode> filmed;
     for (int64_t k = 0; k < episodes; ++k) {
-        const std::unique_ptr<Env> env = env_registry().get(env_name).make(env_options);
+        const std::unique_ptr<Env> env = env_registry().make(env_name, env_options);
         const EnvSpec& spec = env->spec();
         torch::Tensor obs = torch::zeros({1, spec.obs_dim}, torch::kFloat32);
         const torch::Tensor start = torch::ones({1}, torch::kBool);

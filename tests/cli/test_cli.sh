@@ -177,6 +177,24 @@ if [ "$(cut -d, -f3 "$tmp/normroll.csv")" = "$(cut -d, -f3 "$tmp/normev.csv")" ]
 else
     fail "rollout --policy RUN_DIR vs evaluate: $(cat "$tmp/normroll.csv" "$tmp/normev.csv")"
 fi
+# --time-feature: the run's config keeps it, and evaluate and rollout --policy build the run's
+# env with the feature (the policy reads obs_dim + 1 inputs), scoring its last evaluation.
+"$bin" train --algo sac --env Pendulum --steps 600 --eval-every 300 --eval-episodes 2 \
+    --learning-starts 200 --train-every 4 --batch-size 32 --hidden 32,32 --time-feature true \
+    --seed 0 --run-dir "$tmp/tfrun" > /dev/null 2>&1 || fail "train --time-feature true exits non-zero"
+"$bin" evaluate --run-dir "$tmp/tfrun" --episodes 2 --seed 1000000004 > "$tmp/tfev.csv" \
+    2> /dev/null || fail "evaluate of a --time-feature run exits non-zero"
+"$bin" rollout --policy "$tmp/tfrun" --episodes 2 --seed 1000000004 --out "$tmp/tfroll.csv" \
+    2> /dev/null || fail "rollout --policy of a --time-feature run exits non-zero"
+recorded=$(python3 -c 'import csv,sys; print(list(csv.DictReader(open(sys.argv[1])))[-1]["eval_return_mean"])' "$tmp/tfrun/results.csv")
+evaluated=$(python3 -c 'import csv,sys; r=[float(x["return"]) for x in csv.DictReader(open(sys.argv[1]))]; print(sum(r)/len(r))' "$tmp/tfev.csv")
+if grep -qx "time-feature = true" "$tmp/tfrun/config.ini" && grep -qx "train-every = 4" "$tmp/tfrun/config.ini" \
+    && python3 -c 'import sys; a,b=map(float,sys.argv[1:]); sys.exit(abs(a-b)>1e-9*max(1,abs(a)))' "$recorded" "$evaluated" \
+    && [ "$(cut -d, -f3 "$tmp/tfroll.csv")" = "$(cut -d, -f3 "$tmp/tfev.csv")" ]; then
+    pass "--time-feature: in config.ini; evaluate $evaluated = results.csv $recorded = rollout --policy"
+else
+    fail "--time-feature run: evaluate $evaluated, results.csv $recorded, rollout $(cut -d, -f3 "$tmp/tfroll.csv" | tr '\n' ' ')"
+fi
 expect_error "rollout --policy RUN_DIR on another env" "trained on Pendulum" \
     rollout --policy "$tmp/normrun" --env Hopper --episodes 1
 expect_error "rollout --policy RUN_DIR --noise gsde of a white-noise run" "explored with white noise" \

@@ -1,6 +1,7 @@
 // The plumbing every agent shares: the registry builds agents whose initial state depends on the
-// seed alone; off-policy counters, the learning-starts gate and gradient steps per transition;
-// metric averaging by name; every option declares its time meaning and old names do not clash.
+// seed alone; off-policy counters, the learning-starts gate, gradient steps per transition and
+// the update cadence; metric averaging by name; every option declares its time meaning and old
+// names do not clash.
 #include <torch/torch.h>
 
 #include <catch2/catch.hpp>
@@ -181,6 +182,29 @@ TEST_CASE("off-policy base: learning starts at learning_starts transitions, N x 
     CHECK(agent->replay().field("stamp")[1][0].item<float>() == 3.0f);
     // observe() without the act() that remembers the extra is a logic error.
     CHECK_THROWS_AS(agent->observe(env->step(torch::zeros({n, 1}))), std::logic_error);
+}
+
+TEST_CASE("off-policy base: --train-every k updates after every k-th vector step, k x as long",
+          "[off_policy][train_every]") {
+    const int n = 2;
+    CountingOptions o;
+    o.off_policy().learning_starts(4).gradient_steps(1).train_every(3).buffer_size(40);
+    auto agent = acerac::make_agent<CountingAgent>(pendulum_context(n, 1), o);
+    auto env = acerac::make_vec_env("Pendulum", {}, n, 1);
+    env->reset(0);
+    std::vector<int64_t> updated_at;
+    for (int t = 1; t <= 10; ++t) {
+        agent->observe(
+            env->step(agent->act(env->obs(), env->episode_start(), acerac::ActMode::kExplore)));
+        if (agent->ready_to_update()) {
+            updated_at.push_back(t);
+            agent->update();
+        }
+    }
+    // Vector steps 3, 6, 9 (transitions 6, 12, 18 >= 4), each 3 x 1 x 2 gradient steps: the
+    // same 2 per vector step as train-every 1 once learning runs.
+    CHECK(updated_at == std::vector<int64_t>{3, 6, 9});
+    CHECK(agent->gradient_steps_done() == 3 * 3 * n);
 }
 
 TEST_CASE("metrics: the mean over steps by name, one read of named tensors", "[metrics]") {

@@ -178,11 +178,11 @@ TEST_CASE("one declaration gives the member, its default and its field, in order
     Collector all;
     options.for_each_field(all);
     // A group's fields in place, its own nested group's (normalisation) included.
-    CHECK(names_of(all.fields) == std::vector<std::string>{"gamma", "window_length", "buffer_size",
-                                                           "batch_size", "learning_starts",
-                                                           "gradient_steps", "normalize_obs",
-                                                           "normalize_reward", "normalize_clip",
-                                                           "scale", "activation", "hidden"});
+    CHECK(names_of(all.fields) ==
+          std::vector<std::string>{"gamma", "window_length", "buffer_size", "batch_size",
+                                   "learning_starts", "gradient_steps", "train_every",
+                                   "normalize_obs", "normalize_reward", "normalize_clip", "scale",
+                                   "activation", "hidden"});
     const Field& window = all.fields[1];
     CHECK(window.info.help == "steps");
     CHECK(window.info.time == acerac::TimeMeaning::kStepCount);
@@ -190,7 +190,7 @@ TEST_CASE("one declaration gives the member, its default and its field, in order
     CHECK(window.info.rule.describe() == ">= 1");
     CHECK(all.fields[0].info.old_names.empty());
     CHECK(all.fields[3].value == "32");
-    CHECK(all.fields[11].value == "8,4");
+    CHECK(all.fields[12].value == "8,4");
 
     // The visitor writes through to the members.
     Doubler doubler;
@@ -206,7 +206,7 @@ TEST_CASE("an option offered on a condition has no field when the condition fail
     options.for_each_field(all);
     const std::vector<std::string> names = names_of(all.fields);
     CHECK(std::count(names.begin(), names.end(), "scale") == 0);
-    CHECK(names.size() == 11);
+    CHECK(names.size() == 12);
     CHECK_NOTHROW(options.validate());
     options.fixed_std(false);
     CHECK_THAT(validation_error(options), Equals("--scale must be > 0 and finite (got -1)"));
@@ -250,7 +250,7 @@ TEST_CASE("options structs written by hand before 0.2 still visit", "[options]")
     HandWrittenOptions options;
     FieldCollector collector;
     acerac::visit_options(options, collector);
-    REQUIRE(collector.fields.size() == 8);  // lr, then the off-policy group's seven
+    REQUIRE(collector.fields.size() == 9);  // lr, then the off-policy group's eight
     CHECK(collector.fields[0].name == "lr");
     CHECK(collector.fields[0].old_names == std::vector<std::string>{"learning_rate"});
     CHECK(collector.fields[0].rule.describe().empty());

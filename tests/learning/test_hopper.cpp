@@ -31,9 +31,10 @@ TEST_CASE("TD3 learns Hopper in 100k steps on two seeds", "[.slow][hopper][td3]"
 
 // The zoo's settings (--config-set zoo-gaussian, docs/baselines.md#sac-with-the-zoos-settings): SAC
 // stood still with the paper's Table 3 (configs/Hopper.ini; seed 0 about 900 at 60k-90k) and
-// RLlib's
-// (--config-set rllib; 777-923 at 20k-60k). Seeds 0 and 1: 1953 and 2408 (seed 0 fell after
-// 85-181 steps until it hopped at 120k: 1934, 1987, 1826, 2045; seed 1 hopped at 60k). ~1 hour.
+// RLlib's (--config-set rllib; 777-923 at 20k-60k). Seeds 0 and 1: 1953 and 2408 (seed 0 fell
+// after 85-181 steps until it hopped at 120k: 1934, 1987, 1826, 2045; seed 1 hopped at 60k),
+// measured before the set took the zoo's step-size decay and 8-step cadence; experiments/zoo.sh's
+// sac_white runs are these two with them. ~1 hour.
 TEST_CASE("SAC learns Hopper in 150k steps on two seeds", "[.slow][hopper][sac]") {
     acerac::testing::check_learns_hopper("sac", 150000, "--config-set zoo-gaussian");
 }

@@ -27,8 +27,10 @@ OffPolicyAgent::OffPolicyAgent(const AgentContext& context, const OffPolicyOptio
               "--buffer-size " + std::to_string(options.buffer_size()) + ": the replay") {
     // A minibatch gathers batch_size stored transitions at least (activations come on top).
     // An update takes gradient_steps per env: that product must be a count.
-    if (options.gradient_steps() > std::numeric_limits<int64_t>::max() / context.num_envs) {
+    if (options.gradient_steps() >
+        std::numeric_limits<int64_t>::max() / context.num_envs / options.train_every()) {
         throw std::invalid_argument("--gradient-steps " + std::to_string(options.gradient_steps()) +
+                                    " x --train-every " + std::to_string(options.train_every()) +
                                     " x --num-envs " + std::to_string(context.num_envs) +
                                     " gradient steps per update is beyond int64");
     }
@@ -57,11 +59,13 @@ void OffPolicyAgent::observe(const StepBatch& batch) {
 }
 
 bool OffPolicyAgent::ready_to_update() const {
-    return env_steps() >= options_.learning_starts() && replay_.size() > 0;
+    const int64_t vector_steps = env_steps() / num_envs();
+    return env_steps() >= options_.learning_starts() && replay_.size() > 0 &&
+           vector_steps % options_.train_every() == 0;
 }
 
 Metrics OffPolicyAgent::update() {
-    const int64_t steps = options_.gradient_steps() * num_envs();
+    const int64_t steps = options_.gradient_steps() * options_.train_every() * num_envs();
     MetricsMean mean;
     for (int64_t k = 0; k < steps; ++k) {
         check_stop_now();  // a stop that cannot wait ends a long update here

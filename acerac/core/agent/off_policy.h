@@ -5,7 +5,8 @@
 // One meaning for every off-policy agent (docs/glossary.md):
 //   - learning starts once `learning_starts` transitions are stored (all envs together);
 //   - `gradient_steps` are per environment step, i.e. per transition: one vector step of N envs
-//     gives N × gradient_steps gradient steps;
+//     gives N × gradient_steps gradient steps, run after each vector step or, with
+//     `train_every` k, k × N × gradient_steps of them after every k-th vector step;
 //   - the replay holds `buffer_size` transitions in all: each env column ceil(buffer_size / N).
 #pragma once
 
@@ -32,6 +33,11 @@ struct OffPolicyOptions {
     ACERAC_OPTION(int64_t, gradient_steps, 1,
                   "gradient steps per environment step (N envs: N x this per vector step)", kNone,
                   Rule::at_least(1));
+    ACERAC_OPTION(int64_t, train_every, 1,
+                  "vector steps between update phases, each of train-every x gradient-steps "
+                  "gradient steps per env: the ratio to env steps stays --gradient-steps (SB3's "
+                  "train_freq; the zoo's PyBullet SAC: 8)",
+                  kStepCount, Rule::at_least(1));
     // The replay keeps raw observations and rewards; minibatches are normalised when they are
     // read, with the current statistics (as SB3), so stored rows stay valid as those move.
     ACERAC_OPTION_GROUP(NormalizationOptions, normalization, NormalizationOptions());
@@ -42,8 +48,10 @@ class OffPolicyAgent : public LearningAgent {
   public:
     // Stores the transitions, plus the acting-time values remember()ed by select_action().
     void observe(const StepBatch& batch) final;
+    // Every train_every-th vector step once learning has started.
     bool ready_to_update() const final;
-    // gradient_steps × num_envs calls of gradient_step(); returns the mean of their metrics.
+    // train_every × gradient_steps × num_envs calls of gradient_step(); returns the mean of
+    // their metrics.
     Metrics update() final;
 
     const ReplayStorage& replay() const { return replay_; }

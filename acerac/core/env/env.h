@@ -114,9 +114,11 @@ class Env {
 };
 
 // Options every env constructor receives. `time_scale` K >= 1 divides the control step by K
-// (fine time discretisation); envs without a time scale reject K != 1.
+// (fine time discretisation); envs without a time scale reject K != 1. `time_feature` is the
+// registry's (EnvRegistry::make wraps the env in TimeFeatureEnv); env constructors ignore it.
 struct EnvOptions {
     int time_scale = 1;
+    bool time_feature = false;
 };
 
 }  // namespace acerac

@@ -1,6 +1,7 @@
 #include "acerac/core/env/env_registry.h"
 
 #include "acerac/core/base/strings.h"
+#include "acerac/core/env/time_feature.h"
 
 namespace acerac {
 
@@ -39,7 +40,9 @@ std::vector<std::string> EnvRegistry::names() const {
 
 std::unique_ptr<Env> EnvRegistry::make(const std::string& name_or_alias,
                                        const EnvOptions& options) const {
-    return get(name_or_alias).make(options);
+    std::unique_ptr<Env> env = get(name_or_alias).make(options);
+    if (options.time_feature) return std::make_unique<TimeFeatureEnv>(std::move(env));
+    return env;
 }
 
 EnvRegistry& env_registry() {

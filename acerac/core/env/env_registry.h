@@ -38,6 +38,8 @@ class EnvRegistry {
     bool contains(const std::string& name_or_alias) const;
     // Canonical names in registration order.
     std::vector<std::string> names() const;
+    // The env with its options, wrappers included (--time-feature): build envs here, not with
+    // get(name).make, so every env of a run (training, evaluation, rollout, film) is the same.
     std::unique_ptr<Env> make(const std::string& name_or_alias,
                               const EnvOptions& options = {}) const;
 

@@ -19,6 +19,7 @@ namespace acerac {
 EnvOptions run_env_options(const TrainOptions& options) {
     EnvOptions env_options;
     env_options.time_scale = checked_time_scale(options.time_scale());
+    env_options.time_feature = options.time_feature();
     return env_options;
 }
 
@@ -107,7 +108,7 @@ std::unique_ptr<Agent> RunSetup::make_agent() {
     // The probe env checks the env options before any file exists, and measures what each of
     // the run's envs will take.
     const double heap_before = heap_in_use_bytes();
-    auto probe = env_registry().get(spec_.env).make(env_options());
+    auto probe = env_registry().make(spec_.env, env_options());
     const double env_bytes = std::max(0.0, heap_in_use_bytes() - heap_before);
     const int64_t envs = o.num_envs() + o.eval_episodes();
     require_memory(static_cast<double>(envs) * env_bytes,

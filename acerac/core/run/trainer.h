@@ -55,6 +55,10 @@ struct TrainOptions {
     ACERAC_OPTION(int64_t, time_scale, 1,
                   "time-step refinement K: the control step divided by K (Bullet envs)", kNone,
                   Rule::between(1, kMaxTimeScale));
+    ACERAC_OPTION(bool, time_feature, false,
+                  "append the remaining time 1 - t/T to the observations (sb3-contrib's "
+                  "TimeFeatureWrapper, in the zoo's SAC settings; docs/envs.md#time-feature)",
+                  kNone, Rule::any());
     ACERAC_OPTION(int64_t, record_every, 0,
                   "film the first evaluation episode into videos/step<S>.mp4 at every evaluation "
                   "whose step is a multiple of this (a multiple of --eval-every; 0: never)",

@@ -1,0 +1,38 @@
+// The remaining time as one more observation (Pardo et al. 2018, "Time Limits in Reinforcement
+// Learning"; sb3-contrib's TimeFeatureWrapper, which rl-baselines3-zoo puts on its PyBullet SAC
+// and TD3 runs): obs' = (obs, 1 - t / T), t the steps taken in the episode, T its time limit.
+// The feature is 1 at a reset and 0 at a truncation, so a policy and its critics can tell how
+// much of the episode is left (docs/envs.md#time-feature).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "acerac/core/env/env.h"
+
+namespace acerac {
+
+class TimeFeatureEnv : public Env {
+  public:
+    explicit TimeFeatureEnv(std::unique_ptr<Env> inner);
+
+    const EnvSpec& spec() const override { return spec_; }
+    std::vector<std::string> joint_names() const override { return inner_->joint_names(); }
+    bool describe_scene(Scene& scene) const override { return inner_->describe_scene(scene); }
+
+  protected:
+    void do_reset(std::optional<uint64_t> seed, float* obs) override;
+    StepOutcome do_step(const double* action, float* obs, double* reward_terms) override;
+    bool do_save_state(std::string& bytes) const override;
+    bool do_load_state(const std::string& bytes) override;
+    bool do_reset_to_joint_positions(const std::vector<double>& qpos, float* obs) override;
+
+  private:
+    void write_feature(float* obs) const;
+
+    std::unique_ptr<Env> inner_;
+    EnvSpec spec_;  // the inner env's, one observation more
+};
+
+}  // namespace acerac
