@@ -225,9 +225,10 @@ Advantages PpoAgent::advantages(const ReplayStorage& rollout) {
     // V(s'_t) for every step: equal to V(s_{t+1}) inside an episode, the bootstrap value of the
     // final observation at truncations, and the horizon's last bootstrap.
     torch::Tensor next_values = value_->forward(next_obs).reshape({rows, n});
+    const torch::Tensor no_bootstrap = options_.bootstrap_at_truncation() ? terminated : ended;
     out.advantages =
         compute_gae(rollout.field("reward").narrow(0, 0, rows) * options_.reward_scale(), values,
-                    next_values, terminated.to(torch::kFloat32), ended.to(torch::kFloat32),
+                    next_values, no_bootstrap.to(torch::kFloat32), ended.to(torch::kFloat32),
                     options_.gamma(), options_.gae_lambda())
             .reshape({B});
     out.old_values = values.reshape({B});

@@ -28,6 +28,11 @@ struct PpoOptions {
     ACERAC_OPTIONS_BEGIN;
     ACERAC_OPTION(double, gamma, 0.99, "discount factor (paper: 0.99)", kDiscount, Rule::unit());
     ACERAC_OPTION(double, gae_lambda, 0.95, "GAE lambda (paper: 0.95)", kTraceDecay, Rule::unit());
+    ACERAC_OPTION(bool, bootstrap_at_truncation, true,
+                  "a step cut by the time limit bootstraps with V(final obs) (default, "
+                  "docs/glossary.md); false counts it as terminal, as SB3 before 1.4 and RLlib 0.8 "
+                  "did in the published runs (for ablations; --time-feature then shows the time)",
+                  kNone, Rule::any());
     ACERAC_OPTION(double, lr, 3e-4, "Adam step-size (paper: 3e-4)", kNone, Rule::positive());
     ACERAC_OPTION(double, adam_eps, 1e-8,
                   "Adam epsilon (LibTorch's default 1e-8; SB3's PPO and so the zoo: 1e-5)", kNone,
@@ -111,7 +116,8 @@ struct PpoOptions {
 //   A_t = delta_t + gamma * lambda * (1 - ended_t) * A_{t+1},   A_T = 0 past the horizon,
 // where s'_t is the next observation (the true final one at episode ends), so a truncated step
 // bootstraps with V(final obs) while its episode still ends the recursion (ended = terminated or
-// truncated). The last row bootstraps with V(s'_{T-1}) as any other step.
+// truncated). The last row bootstraps with V(s'_{T-1}) as any other step. With
+// bootstrap_at_truncation false, `terminated` is passed as `ended`: no step that ends bootstraps.
 torch::Tensor compute_gae(const torch::Tensor& rewards, const torch::Tensor& values,
                           const torch::Tensor& next_values, const torch::Tensor& terminated,
                           const torch::Tensor& ended, double gamma, double lambda);

@@ -247,12 +247,14 @@ TEST_CASE("PPO with the adaptive KL penalty learns Pendulum (acerac train, media
     acerac::testing::check_learns_pendulum("ppo", 100'000, 20'000, -400, "--kl-mode penalty");
 }
 
-TEST_CASE(
-    "PPO advantages of a hand-built rollout: truncation bootstraps V(final obs) and cuts "
-    "the recursion, termination does not bootstrap",
-    "[ppo][gae][truncation]") {
+namespace {
+
+// Four hand-built steps: episode 1 ends truncated at t = 1, episode 2 terminated at t = 3. The
+// advantages against GAE written out by hand, the truncation bootstrapping with V(final obs)
+// unless bootstrap_at_truncation is false (then it counts as terminal).
+void check_hand_built_advantages(bool bootstrap_at_truncation) {
     PpoOptions o;
-    o.gamma(0.9).gae_lambda(0.8).reward_scale(2.0);
+    o.gamma(0.9).gae_lambda(0.8).reward_scale(2.0).bootstrap_at_truncation(bootstrap_at_truncation);
     auto agent = acerac::make_agent<PpoAgent>(acerac::testing::pendulum_context(1, 3), o);
     acerac::ReplayStorage rollout(4, 1, acerac::transition_fields(3, 1));
     torch::Generator gen = at::detail::createCPUGenerator(1);
@@ -279,7 +281,7 @@ TEST_CASE(
     const double g = 0.9, l = 0.8;
     double delta[4];
     for (int t = 0; t < 4; ++t) {
-        const bool term = steps[t].terminated;
+        const bool term = steps[t].terminated || (steps[t].truncated && !bootstrap_at_truncation);
         delta[t] =
             2.0 * steps[t].reward + (term ? 0.0 : g * v(batches[t].next_obs)) - v(batches[t].obs);
     }
@@ -290,6 +292,20 @@ TEST_CASE(
     CHECK(adv.advantages[2].item<double>() == Approx(a2).epsilon(1e-5));
     CHECK(adv.advantages[3].item<double>() == Approx(a3).epsilon(1e-5));
     CHECK(std::abs(g * v(batches[1].next_obs)) > 1e-6);  // the bootstrap term is not zero
+}
+
+}  // namespace
+
+TEST_CASE(
+    "PPO advantages of a hand-built rollout: truncation bootstraps V(final obs) and cuts "
+    "the recursion, termination does not bootstrap",
+    "[ppo][gae][truncation]") {
+    check_hand_built_advantages(true);
+}
+
+TEST_CASE("PPO --bootstrap-at-truncation false: a time-limit end counts as terminal",
+          "[ppo][gae][truncation]") {
+    check_hand_built_advantages(false);
 }
 
 // ---------------------------------------------------------------------------------------------
