@@ -103,6 +103,12 @@ EXPLAINED = {
         "returns are 2-10 % below these), and the one known difference is RLlib's unpublished "
         "custom model (docs/baselines.md#ppo-as-rllib-ran-it). At 3M the mean of the two modes "
         "is inside",
+    ("Walker2D", "PPO (rllib set, 3M runs)", 3000000):
+        "both seeds stand still from 0.5M on (evaluations of 1000 steps near the alive bonus; "
+        "std 0.10-0.13), where RLlib's walk; on seed 0 to 1M neither RLlib 0.8's time-limit "
+        "ends counted as terminal (853, std 0.44) nor a state-independent std (958) makes it "
+        "walk (experiments/results/ablations/ppo_walker_*); the one known difference left is "
+        "RLlib's unpublished custom model (docs/baselines.md#ppo-as-rllib-ran-it)",
 }
 # Short names for the ranking; the published ACERAC rows are the noise-value critic's.
 SHORT = {"defaults/acerac": "ACERAC", "noise-value/acerac": "ACERAC-nv", "defaults/acer": "ACER",
