@@ -1,6 +1,6 @@
 // The remaining time as one more observation (Pardo et al. 2018, "Time Limits in Reinforcement
-// Learning"; sb3-contrib's TimeFeatureWrapper, which rl-baselines3-zoo puts on its PyBullet SAC
-// and TD3 runs): obs' = (obs, 1 - t / T), t the steps taken in the episode, T its time limit.
+// Learning"; sb3-contrib's TimeFeatureWrapper, which rl-baselines3-zoo's PyBullet settings had
+// until 2021): obs' = (obs, 1 - t / T), t the steps taken in the episode, T its time limit.
 // The feature is 1 at a reset and 0 at a truncation, so a policy and its critics can tell how
 // much of the episode is left (docs/envs.md#time-feature).
 #pragma once

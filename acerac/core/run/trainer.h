@@ -57,7 +57,8 @@ struct TrainOptions {
                   Rule::between(1, kMaxTimeScale));
     ACERAC_OPTION(bool, time_feature, false,
                   "append the remaining time 1 - t/T to the observations (sb3-contrib's "
-                  "TimeFeatureWrapper, in the zoo's SAC settings; docs/envs.md#time-feature)",
+                  "TimeFeatureWrapper, in the zoo settings behind the SB3 table; "
+                  "docs/envs.md#time-feature)",
                   kNone, Rule::any());
     ACERAC_OPTION(int64_t, record_every, 0,
                   "film the first evaluation episode into videos/step<S>.mp4 at every evaluation "
