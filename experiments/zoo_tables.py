@@ -36,9 +36,10 @@ EXPLAINED = {
         "then stand and walk slowly: gSDE's std over the 256 ReLU features starts at 0.86-0.94 "
         "(2.5 x the Gaussian run's 0.37 from the same log sigma -1) and reaches 1.6-2.1 by 181k "
         "while the mean actions saturate (mean |A| 0.67-0.98 against 0.11 with Gaussian "
-        "exploration, whose run is above SB3's Gaussian row); not explained yet: SB3's gSDE of "
-        "the table's time (v0.10) reads as ours, and the table's older setting (time feature, no "
-        "time-limit bootstrap) is the ablation zoo_ant_2020 of experiments/ablations.sh",
+        "exploration, whose run is above SB3's Gaussian row); not explained: SB3's gSDE of the "
+        "table's time (v0.10) reads as ours, and the table's older setting (time feature, no "
+        "time-limit bootstrap; experiments/results/ablations/zoo_ant_2020) falls the same way "
+        "to 0.6M and scores 549",
 }
 
 
