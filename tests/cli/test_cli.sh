@@ -156,7 +156,10 @@ expect_error "evaluate: not a run" "not a run folder" evaluate --run-dir "$tmp/n
     --run-dir "$tmp/normrun" > /dev/null 2>&1 || fail "train --normalize-obs true exits non-zero"
 "$bin" evaluate --run-dir "$tmp/normrun" --episodes 2 --seed 1000000004 > "$tmp/normev.csv" \
     2> /dev/null || fail "evaluate of a normalised run exits non-zero"
-msg=$(python3 - "$tmp/normrun/results.csv" "$tmp/normev.csv" << 'PY'
+# matches_last_eval RESULTS_CSV EVALUATE_CSV: prints both means; succeeds when evaluate's mean
+# return is the run's last evaluation, to 1e-9 relative.
+matches_last_eval() {
+    python3 - "$1" "$2" << 'PY'
 import csv, sys
 last = list(csv.DictReader(open(sys.argv[1])))[-1]
 returns = [float(r["return"]) for r in csv.DictReader(open(sys.argv[2]))]
@@ -165,7 +168,8 @@ recorded = float(last["eval_return_mean"])
 print(f"step {last['time_step']}: evaluate {mean:.6f}, results.csv {recorded:.6f}")
 sys.exit(0 if abs(mean - recorded) <= 1e-9 * max(1.0, abs(recorded)) else 1)
 PY
-) && pass "evaluate of a --normalize-obs run uses its statistics: $msg" \
+}
+msg=$(matches_last_eval "$tmp/normrun/results.csv" "$tmp/normev.csv") && pass "evaluate of a --normalize-obs run uses its statistics: $msg" \
   || fail "evaluate of a normalised run differs from its last evaluation: $msg"
 # rollout --policy RUN_DIR: the run's deterministic actions on its own env, so with the same seeds
 # its episodes are evaluate's, return for return.
@@ -186,14 +190,13 @@ fi
     2> /dev/null || fail "evaluate of a --time-feature run exits non-zero"
 "$bin" rollout --policy "$tmp/tfrun" --episodes 2 --seed 1000000004 --out "$tmp/tfroll.csv" \
     2> /dev/null || fail "rollout --policy of a --time-feature run exits non-zero"
-recorded=$(python3 -c 'import csv,sys; print(list(csv.DictReader(open(sys.argv[1])))[-1]["eval_return_mean"])' "$tmp/tfrun/results.csv")
-evaluated=$(python3 -c 'import csv,sys; r=[float(x["return"]) for x in csv.DictReader(open(sys.argv[1]))]; print(sum(r)/len(r))' "$tmp/tfev.csv")
-if grep -qx "time-feature = true" "$tmp/tfrun/config.ini" && grep -qx "train-every = 4" "$tmp/tfrun/config.ini" \
-    && python3 -c 'import sys; a,b=map(float,sys.argv[1:]); sys.exit(abs(a-b)>1e-9*max(1,abs(a)))' "$recorded" "$evaluated" \
+if msg=$(matches_last_eval "$tmp/tfrun/results.csv" "$tmp/tfev.csv") \
+    && grep -qx "time-feature = true" "$tmp/tfrun/config.ini" \
+    && grep -qx "train-every = 4" "$tmp/tfrun/config.ini" \
     && [ "$(cut -d, -f3 "$tmp/tfroll.csv")" = "$(cut -d, -f3 "$tmp/tfev.csv")" ]; then
-    pass "--time-feature: in config.ini; evaluate $evaluated = results.csv $recorded = rollout --policy"
+    pass "--time-feature: in config.ini; $msg; rollout --policy the same returns"
 else
-    fail "--time-feature run: evaluate $evaluated, results.csv $recorded, rollout $(cut -d, -f3 "$tmp/tfroll.csv" | tr '\n' ' ')"
+    fail "--time-feature run: $msg; rollout $(cut -d, -f3 "$tmp/tfroll.csv" | tr '\n' ' ')"
 fi
 expect_error "rollout --policy RUN_DIR on another env" "trained on Pendulum" \
     rollout --policy "$tmp/normrun" --env Hopper --episodes 1
