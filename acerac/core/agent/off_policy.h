@@ -37,7 +37,7 @@ struct OffPolicyOptions {
                   "vector steps between update phases, each of train-every x gradient-steps "
                   "gradient steps per env: the ratio to env steps stays --gradient-steps (SB3's "
                   "train_freq; the zoo's PyBullet SAC: 8)",
-                  kStepCount, Rule::at_least(1));
+                  kNone, Rule::at_least(1));
     // The replay keeps raw observations and rewards; minibatches are normalised when they are
     // read, with the current statistics (as SB3), so stored rows stay valid as those move.
     ACERAC_OPTION_GROUP(NormalizationOptions, normalization, NormalizationOptions());
