@@ -104,8 +104,9 @@ EXPLAINED = {
         "custom model (docs/baselines.md#ppo-as-rllib-ran-it). At 3M the mean of the two modes "
         "is inside",
     ("Walker2D", "PPO (rllib set, 3M runs)", 3000000):
-        "bimodal over the seeds, as Hopper: seeds 0 and 1 stand still from 0.5M on (evaluations "
-        "of 1000 steps near the alive bonus; std 0.10-0.13), seed 2 stood until 0.75M, then "
+        "bimodal over the seeds, as Hopper: seeds 0, 1 and 3 stand still from 0.5M on "
+        "(evaluations of 1000 steps near the alive bonus; std 0.10-0.14 at 3M), seed 2 stood "
+        "until 0.75M, then "
         "walked (1774, RLlib's level), where RLlib's 5 all walk; on seed 0 to 1M neither RLlib "
         "0.8's time-limit "
         "ends counted as terminal (853, std 0.44) nor a state-independent std (958) makes it "
