@@ -93,6 +93,16 @@ def ppo_3m_table():
 # keyed by (env, row label), or (env, row label, budget) for one budget of the 3M table. An
 # explanation of a cell that is no longer outside stops the script.
 EXPLAINED = {
+    ("Ant", "SAC (rllib set)"):
+        "setting: the published runs' SAC read the observations through a random network it never "
+        "trained (RLlib's state preprocessor, switched on by the runs' custom model and left out "
+        "of both optimisers; RLlib's issue 10765, fixed in 2021), ours trains every layer; "
+        "the likeliest reason, its size not measured yet (docs/baselines.md#sac-as-rllib-ran-it)",
+    ("Hopper", "SAC (rllib set)"):
+        "setting: the published runs' SAC read the observations through a random network it never "
+        "trained (RLlib's state preprocessor, switched on by the runs' custom model and left out "
+        "of both optimisers; RLlib's issue 10765, fixed in 2021), ours trains every layer; "
+        "the likeliest reason, its size not measured yet (docs/baselines.md#sac-as-rllib-ran-it)",
     ("Ant", "PPO (rllib set)"):
         "all 3 seeds above (879-931): not seed luck; the one known difference from the published "
         "runs is their unpublished custom model (docs/baselines.md#ppo-as-rllib-ran-it)",
