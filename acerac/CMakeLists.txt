@@ -43,6 +43,7 @@ acerac_add_core_library(base
     PUBLIC Threads::Threads)
 # Torch-free: the env interface and registry; physics and the renderer link only this.
 acerac_add_core_library(env SOURCES core/env/env_registry.cpp core/env/time_feature.cpp
+    core/env/action_clip.cpp
     PUBLIC acerac::base)
 # The record format every saved state uses (checkpoint files, their safe loading).
 acerac_add_core_library(archive TORCH

@@ -8,7 +8,11 @@
 #   zoo_ant_2020/                        PPO --config-set zoo (gSDE) on Ant, 2M steps, as the SB3
 #                                        table's runs had it: time feature, no time-limit bootstrap;
 #   sac_walker_no_termination_bootstrap/ SAC --config-set rllib on Walker2D, 100k steps, no
-#                                        bootstrap at falls (the set has RLlib's no_done_at_end).
+#                                        bootstrap at falls (the set has RLlib's no_done_at_end);
+#   ppo_walker_clip_actions/             PPO --config-set rllib on Walker2D, 1M steps, the env
+#                                        charged for the clipped action (RLlib's clip_actions);
+#   zoo_ant_clip_actions/                PPO --config-set zoo (gSDE) on Ant, 2M steps, the same
+#                                        (SB3 clips before env.step).
 # Seed 0 each. Interrupt it any time and run it again: finished runs are skipped, unfinished ones
 # resume; committed runs count as finished. Finished runs' config.ini and results.csv are copied
 # to experiments/results/ablations/.
@@ -34,5 +38,9 @@ if [ $collect_only -eq 0 ]; then
     "${sweep[@]}" --algos sac --envs Walker2D --seeds 0 \
         --out "$out/sac_walker_no_termination_bootstrap" \
         -- --config-set rllib --bootstrap-at-termination false --steps 100000 "${run[@]}"
+    "${sweep[@]}" --algos ppo --envs Walker2D --seeds 0 --out "$out/ppo_walker_clip_actions" \
+        -- --config-set rllib --clip-actions true --steps 1000000 "${run[@]}"
+    "${sweep[@]}" --algos ppo --envs Ant --seeds 0 --out "$out/zoo_ant_clip_actions" \
+        -- --config-set zoo --clip-actions true "${run[@]}"
 fi
 collect_runs "$out" "$results"

@@ -181,6 +181,23 @@ if [ "$(cut -d, -f3 "$tmp/normroll.csv")" = "$(cut -d, -f3 "$tmp/normev.csv")" ]
 else
     fail "rollout --policy RUN_DIR vs evaluate: $(cat "$tmp/normroll.csv" "$tmp/normev.csv")"
 fi
+# --clip-actions: kept in config.ini, and it changes the run only through the rewards of actions
+# beyond the bounds: the first evaluation (the initial mean actions, inside) is the same as
+# without it, the learning that follows from PPO's raw samples is not.
+for clip in false true; do
+    "$bin" train --algo ppo --env Hopper --steps 2048 --horizon 1024 --batch-size 256 \
+        --hidden 16,16 --eval-every 1024 --eval-episodes 1 --clip-actions "$clip" --seed 0 \
+        --run-dir "$tmp/clip-$clip" > /dev/null 2>&1 || fail "train --clip-actions $clip exits non-zero"
+done
+if grep -qx "clip-actions = true" "$tmp/clip-true/config.ini" \
+    && [ "$(sed -n 2p "$tmp/clip-true/results.csv" | cut -d, -f2)" = \
+         "$(sed -n 2p "$tmp/clip-false/results.csv" | cut -d, -f2)" ] \
+    && [ "$(tail -n 1 "$tmp/clip-true/results.csv" | cut -d, -f2)" != \
+         "$(tail -n 1 "$tmp/clip-false/results.csv" | cut -d, -f2)" ]; then
+    pass "--clip-actions: in config.ini; the same first evaluation, a different run after it"
+else
+    fail "--clip-actions: $(cut -d, -f1-2 "$tmp/clip-true/results.csv" "$tmp/clip-false/results.csv" | tr '\n' ' ')"
+fi
 # --time-feature: the run's config keeps it, and evaluate and rollout --policy build the run's
 # env with the feature (the policy reads obs_dim + 1 inputs), scoring its last evaluation.
 "$bin" train --algo sac --env Pendulum --steps 600 --eval-every 300 --eval-episodes 2 \

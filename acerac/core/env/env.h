@@ -115,10 +115,12 @@ class Env {
 
 // Options every env constructor receives. `time_scale` K >= 1 divides the control step by K
 // (fine time discretisation); envs without a time scale reject K != 1. `time_feature` is the
-// registry's (EnvRegistry::make wraps the env in TimeFeatureEnv); env constructors ignore it.
+// registry's (EnvRegistry::make wraps the env in TimeFeatureEnv), and so is `clip_actions`
+// (ClipActionEnv); env constructors ignore both.
 struct EnvOptions {
     int time_scale = 1;
     bool time_feature = false;
+    bool clip_actions = false;
 };
 
 }  // namespace acerac

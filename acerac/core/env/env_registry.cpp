@@ -1,6 +1,7 @@
 #include "acerac/core/env/env_registry.h"
 
 #include "acerac/core/base/strings.h"
+#include "acerac/core/env/action_clip.h"
 #include "acerac/core/env/time_feature.h"
 
 namespace acerac {
@@ -41,7 +42,8 @@ std::vector<std::string> EnvRegistry::names() const {
 std::unique_ptr<Env> EnvRegistry::make(const std::string& name_or_alias,
                                        const EnvOptions& options) const {
     std::unique_ptr<Env> env = get(name_or_alias).make(options);
-    if (options.time_feature) return std::make_unique<TimeFeatureEnv>(std::move(env));
+    if (options.clip_actions) env = std::make_unique<ClipActionEnv>(std::move(env));
+    if (options.time_feature) env = std::make_unique<TimeFeatureEnv>(std::move(env));
     return env;
 }
 

@@ -20,6 +20,7 @@ EnvOptions run_env_options(const TrainOptions& options) {
     EnvOptions env_options;
     env_options.time_scale = checked_time_scale(options.time_scale());
     env_options.time_feature = options.time_feature();
+    env_options.clip_actions = options.clip_actions();
     return env_options;
 }
 

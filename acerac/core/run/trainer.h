@@ -60,6 +60,12 @@ struct TrainOptions {
                   "TimeFeatureWrapper, in the zoo settings behind the SB3 table; "
                   "docs/envs.md#time-feature)",
                   kNone, Rule::any());
+    ACERAC_OPTION(bool, clip_actions, false,
+                  "clip actions to the env's bounds before it steps, so that its reward (the "
+                  "locomotion envs' electricity and stall costs) sees the clipped action, as "
+                  "RLlib's clip_actions and SB3's PPO; the agent keeps the action it sent "
+                  "(default: the raw action, as the ACERAC authors; docs/envs.md#action-clipping)",
+                  kNone, Rule::any());
     ACERAC_OPTION(int64_t, record_every, 0,
                   "film the first evaluation episode into videos/step<S>.mp4 at every evaluation "
                   "whose step is a multiple of this (a multiple of --eval-every; 0: never)",
