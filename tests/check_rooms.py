@@ -14,7 +14,8 @@ import sys
 # Floors, bottom first: a room may include its own floor's room and any lower floor.
 FLOORS = {"base": 0, "archive": 1, "env": 2, "agent": 3, "noise": 4, "run": 4}
 # The torch-free files: what physics, the renderer and the fuzzed readers build on.
-TORCH_FREE = re.compile(r"^acerac/core/(base/.*|env/env\.h|env/scene\.h|env/env_registry\.(h|cpp)|env/time_feature\.(h|cpp)|env/action_clip\.(h|cpp))$")
+TORCH_FREE = re.compile(r"^acerac/core/(base/.*|env/(env|scene|env_wrapper)\.h"
+                        r"|env/(env_registry|time_feature|action_clip)\.(h|cpp))$")
 ALGORITHM_ROOMS = {"base", "archive", "env", "agent", "noise"}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]')
 TORCH_HEADER = re.compile(r"^(torch|ATen|c10|spdlog)/")

@@ -2,6 +2,8 @@
 // (docs/envs.md#action-clipping). Checked against the plain env stepped with the clipped action.
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "acerac/core/env/env_registry.h"
@@ -26,6 +28,15 @@ Step step(acerac::Env& env, const std::vector<double>& action) {
     return s;
 }
 
+// A Bullet env as `EnvRegistry::make` builds it, with or without --clip-actions.
+std::unique_ptr<acerac::Env> make(const std::string& name, bool clip_actions) {
+    static acerac::EnvRegistry registry;
+    if (!registry.contains(name)) acerac::envs::register_bullet_envs(registry);
+    acerac::EnvOptions options;
+    options.clip_actions = clip_actions;
+    return registry.make(name, options);
+}
+
 int term_index(const acerac::Env& env, const std::string& name) {
     const auto& names = env.spec().reward_terms;
     return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
@@ -35,13 +46,9 @@ int term_index(const acerac::Env& env, const std::string& name) {
 
 TEST_CASE("clip-actions: the env sees and charges the clipped action, the raw one costs more",
           "[bullet][clip_actions]") {
-    acerac::EnvRegistry registry;
-    acerac::envs::register_bullet_envs(registry);
-    acerac::EnvOptions clip;
-    clip.clip_actions = true;
-    auto clipped = registry.make("Hopper", clip);
-    auto plain = registry.make("Hopper");  // stepped with the clipped action by hand
-    auto raw = registry.make("Hopper");    // stepped with the action beyond the bounds
+    auto clipped = make("Hopper", true);
+    auto plain = make("Hopper", false);  // stepped with the clipped action by hand
+    auto raw = make("Hopper", false);    // stepped with the action beyond the bounds
     const std::vector<double> big{2.5, -3.0, 0.4};
     std::vector<double> by_hand(big.size());
     for (size_t j = 0; j < big.size(); ++j) by_hand[j] = std::clamp(big[j], -1.0, 1.0);
@@ -69,12 +76,8 @@ TEST_CASE("clip-actions: the env sees and charges the clipped action, the raw on
 
 TEST_CASE("clip-actions: actions inside the bounds step exactly as without it",
           "[bullet][clip_actions]") {
-    acerac::EnvRegistry registry;
-    acerac::envs::register_bullet_envs(registry);
-    acerac::EnvOptions clip;
-    clip.clip_actions = true;
-    auto clipped = registry.make("Walker2D", clip);
-    auto plain = registry.make("Walker2D");
+    auto clipped = make("Walker2D", true);
+    auto plain = make("Walker2D", false);
     std::vector<float> o1(clipped->spec().obs_dim), o2(o1.size());
     clipped->reset(3, o1.data());
     plain->reset(3, o2.data());
@@ -90,7 +93,7 @@ TEST_CASE("clip-actions: actions inside the bounds step exactly as without it",
     // The saved state carries over: a copy loaded from it continues identically.
     std::string bytes;
     REQUIRE(clipped->save_state(bytes));
-    auto copy = registry.make("Walker2D", clip);
+    auto copy = make("Walker2D", true);
     REQUIRE(copy->load_state(bytes));
     const std::vector<double> beyond(a.size(), 1.7);
     const Step c = step(*clipped, beyond), k = step(*copy, beyond);
