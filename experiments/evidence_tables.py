@@ -98,6 +98,13 @@ EXPLAINED = {
         "trained (RLlib's state preprocessor, switched on by the runs' custom model and left out "
         "of both optimisers; RLlib's issue 10765, fixed in 2021), ours trains every layer; "
         "the likeliest reason, its size not measured yet (docs/baselines.md#sac-as-rllib-ran-it)",
+    ("Walker2D", "SAC (rllib set)"):
+        "setting: the set bootstraps at falls as the published runs did (RLlib's no_done_at_end), "
+        "so a fall costs one step's reward and diving forward pays: evaluations of 11 steps from "
+        "50k on; without it (experiments/results/ablations/sac_walker_no_termination_bootstrap) "
+        "seed 0 scores 602 at 100k (episodes of 717 steps) where this run had 2; the published "
+        "runs fail too (116), their slower learner (docs/baselines.md#sac-as-rllib-ran-it) "
+        "perhaps not yet at the dive",
     ("Hopper", "SAC (rllib set)"):
         "setting: the published runs' SAC read the observations through a random network it never "
         "trained (RLlib's state preprocessor, switched on by the runs' custom model and left out "
