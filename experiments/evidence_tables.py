@@ -92,12 +92,14 @@ def ppo_3m_table():
 # Why a cell lies outside the published mean ± 2 sd, once enough seeds say it is no seed luck;
 # keyed by (env, row label), or (env, row label, budget) for one budget of the 3M table. An
 # explanation of a cell that is no longer outside stops the script.
+# One setting of the published SAC runs explains the same gap on two envs.
+SAC_UNTRAINED_LAYERS = (
+    "setting: the published runs' SAC read the observations through a random network it never "
+    "trained (RLlib's state preprocessor, switched on by the runs' custom model and left out of "
+    "both optimisers; RLlib's issue 10765, fixed in 2021), ours trains every layer; the likeliest "
+    "reason, its size not measured yet (docs/baselines.md#sac-as-rllib-ran-it)")
 EXPLAINED = {
-    ("Ant", "SAC (rllib set)"):
-        "setting: the published runs' SAC read the observations through a random network it never "
-        "trained (RLlib's state preprocessor, switched on by the runs' custom model and left out "
-        "of both optimisers; RLlib's issue 10765, fixed in 2021), ours trains every layer; "
-        "the likeliest reason, its size not measured yet (docs/baselines.md#sac-as-rllib-ran-it)",
+    ("Ant", "SAC (rllib set)"): SAC_UNTRAINED_LAYERS,
     ("Walker2D", "SAC (rllib set)"):
         "setting: the set bootstraps at falls as the published runs did (RLlib's no_done_at_end), "
         "so a fall costs one step's reward and diving forward pays: evaluations of 11 steps from "
@@ -105,11 +107,7 @@ EXPLAINED = {
         "seed 0 scores 602 at 100k (episodes of 717 steps) where this run had 2; the published "
         "runs fail too (116), their slower learner (docs/baselines.md#sac-as-rllib-ran-it) "
         "perhaps not yet at the dive",
-    ("Hopper", "SAC (rllib set)"):
-        "setting: the published runs' SAC read the observations through a random network it never "
-        "trained (RLlib's state preprocessor, switched on by the runs' custom model and left out "
-        "of both optimisers; RLlib's issue 10765, fixed in 2021), ours trains every layer; "
-        "the likeliest reason, its size not measured yet (docs/baselines.md#sac-as-rllib-ran-it)",
+    ("Hopper", "SAC (rllib set)"): SAC_UNTRAINED_LAYERS,
     ("Ant", "PPO (rllib set)"):
         "all 3 seeds above (879-931): not seed luck; the one known difference from the published "
         "runs is their unpublished custom model (docs/baselines.md#ppo-as-rllib-ran-it)",
